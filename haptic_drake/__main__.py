@@ -1,0 +1,3 @@
+from haptic_drake.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,247 @@
+"""Generator of the Barrett BH8-280 hand model (SDFormat, primitives only).
+
+Every number comes from ``shared/reference/barrett_hand.md`` (Barrett/HERB CAD values,
+frames in the Barrett convention): the kinematic tree, joint origins, axes and limits,
+Barrett's masses and diagonal inertias, and primitive boxes/cylinders measured from the
+CAD meshes. The F1/F2 spread coupling (1:1, mirrored) is a ``drake:mimic`` coupler
+constraint; the proximal/distal coupling and the TorqueSwitch live in
+:mod:`haptic_drake.hand` because the real hand realises them with a clutch, not a
+fixed ratio.
+
+Regenerate with ``python -m haptic_drake.models``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+HAND_FILE = "bh280.sdf"
+HAND_URL = f"package://haptic_drake/barrett/{HAND_FILE}"
+MODEL_NAME = "barrett_hand"
+PALM = "palm"
+FINGERS = ("F1", "F2", "F3")
+
+# Joint limits (rad): proximal 0-140 deg, distal 0-48 deg, spread 0-180 deg.
+PROXIMAL_LIMIT = math.radians(140.0)
+DISTAL_LIMIT = math.radians(48.0)
+SPREAD_LIMIT = math.pi
+# Joint effort limits (N m) of the PD actuators: the distal one matches the +-1 N m range of
+# Barrett's fingertip torque sensor (about 20 N at 5 cm); the proximal and spread ones are
+# below the ~14 N m ideal gear output, since worm losses are unpublished.
+PROXIMAL_EFFORT = 5.0
+DISTAL_EFFORT = 1.0
+SPREAD_EFFORT = 2.0
+
+# Contact: compliant hydroelastic finger and palm primitives (every finger-object pair is
+# then compliant-rigid or compliant-compliant, never the rigid-rigid point fallback).
+HAND_MODULUS = 5e6  # Pa
+HAND_DISSIPATION = 2.0  # s/m (Hunt-Crossley, used by the 'similar' approximation)
+HAND_FRICTION = 0.8
+CAP_RESOLUTION_HINT = 0.01  # m, fingertip cylinder caps
+PALM_RESOLUTION_HINT = 0.015  # m, palm cylinder
+
+
+@dataclass(frozen=True)
+class Inertial:
+    mass: float
+    com: tuple[float, float, float]
+    diag: tuple[float, float, float]
+
+
+# Barrett SolidWorks values (kg, m, kg m^2 about the COM in link axes). The small products
+# of inertia are dropped: their sign convention is unverified (fact sheet section 7).
+PALM_INERTIAL = Inertial(0.60858, (5.0e-5, -0.004456, 0.037268), (6.986e-4, 5.035e-4, 6.225e-4))
+KNUCKLE_INERTIAL = Inertial(0.14109, (0.030616, -7.3e-5, -0.011201), (2.067e-5, 7.411e-5, 6.821e-5))
+PROXIMAL_INERTIAL = Inertial(0.062139, (0.023133, 0.000786, 0.000528), (4.816e-6, 4.332e-5, 4.444e-5))
+DISTAL_INERTIAL = Inertial(0.04166, (0.02295, 0.001074, 0.000418), (3.120e-6, 1.695e-5, 1.581e-5))
+
+Pose = tuple[float, float, float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Box:
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    center: tuple[float, float, float]
+    radius: float
+    length: float
+    """Along the link's z axis."""
+
+
+# Primitive geometry in each link frame (metres), from the CAD measurements of section 5.
+PALM_GEOMETRY: tuple[Box | Cylinder, ...] = (
+    Cylinder((0.0, 0.0, 0.02075), 0.0445, 0.0415),  # lower body
+    Box((0.0, 0.0, 0.07275), (0.086, 0.056, 0.0125)),  # palm plate, surface at z 79 mm
+    Box((0.0, -0.002, 0.05405), (0.0246, 0.080, 0.0251)),  # spine under the plate
+    Box((0.0, 0.0503, 0.0663), (0.0264, 0.0311, 0.0514)),  # F3 fixed knuckle post
+)
+KNUCKLE_GEOMETRY = (
+    Box((0.014, 0.0, -0.024), (0.052, 0.0246, 0.030)),  # low arm under the palm plate
+    Box((0.051, 0.0, -0.00925), (0.022, 0.0246, 0.0485)),  # clevis around the proximal axis
+)
+PROXIMAL_GEOMETRY = (Box((0.040, 0.00125, 0.0), (0.070, 0.0275, 0.020)),)
+DISTAL_GEOMETRY = (
+    Box((0.01925, 0.00075, 0.0), (0.0575, 0.0205, 0.023)),
+    Cylinder((0.048, 0.0008, 0.0), 0.0102, 0.023),  # rounded fingertip
+)
+
+# Joint origins in the parent link frame (xyz, fixed-axis rpy), HERB BH8-280 CAD values.
+HALF_PI = math.pi / 2
+F1_SPREAD_ORIGIN: Pose = (-0.025, 0.0, 0.0754, 0.0, 0.0, -HALF_PI)
+F2_SPREAD_ORIGIN: Pose = (0.025, 0.0, 0.0754, 0.0, 0.0, -HALF_PI)
+KNUCKLE_TO_PROXIMAL: Pose = (0.050, 0.0008, 0.0, HALF_PI, 0.0, 0.0)
+F3_PROXIMAL_ORIGIN: Pose = (-0.0008, 0.050, 0.0754, HALF_PI, 0.0, HALF_PI)
+PROXIMAL_TO_DISTAL: Pose = (0.06994, 0.0030, 0.0002, 0.0, 0.0, math.radians(40.0))
+PALM_SURFACE_HEIGHT = 0.079  # m above the mount face
+
+COLORS = {"palm": "0.25 0.25 0.28 1", "knuckle": "0.35 0.35 0.38 1", "link": "0.75 0.75 0.78 1"}
+
+
+def _f(v: float) -> str:
+    """Fixed formatting so the file is identical bit for bit on every run."""
+    s = f"{v:.9g}"
+    return "0" if s == "-0" else s
+
+
+def _vec(values) -> str:
+    return " ".join(_f(v) for v in values)
+
+
+def _geometry_xml(shape: Box | Cylinder) -> tuple[str, str]:
+    """(pose, <geometry>) of one primitive."""
+    if isinstance(shape, Box):
+        return _vec(shape.center) + " 0 0 0", f"<box><size>{_vec(shape.size)}</size></box>"
+    return (
+        _vec(shape.center) + " 0 0 0",
+        f"<cylinder><radius>{_f(shape.radius)}</radius><length>{_f(shape.length)}</length></cylinder>",
+    )
+
+
+def _proximity(shape: Box | Cylinder) -> str:
+    hint = ""
+    if isinstance(shape, Cylinder):
+        res = PALM_RESOLUTION_HINT if shape.radius > 0.03 else CAP_RESOLUTION_HINT
+        hint = f"\n          <drake:mesh_resolution_hint>{_f(res)}</drake:mesh_resolution_hint>"
+    return f"""        <drake:proximity_properties>
+          <drake:compliant_hydroelastic/>
+          <drake:hydroelastic_modulus>{_f(HAND_MODULUS)}</drake:hydroelastic_modulus>{hint}
+          <drake:hunt_crossley_dissipation>{_f(HAND_DISSIPATION)}</drake:hunt_crossley_dissipation>
+          <drake:mu_dynamic>{_f(HAND_FRICTION)}</drake:mu_dynamic>
+          <drake:mu_static>{_f(HAND_FRICTION)}</drake:mu_static>
+        </drake:proximity_properties>"""
+
+
+def _link(name: str, pose: tuple[str, Pose] | None, inertial: Inertial, shapes, color: str) -> str:
+    lines = [f'  <link name="{name}">']
+    if pose is not None:
+        lines.append(f'    <pose relative_to="{pose[0]}">{_vec(pose[1])}</pose>')
+    ixx, iyy, izz = inertial.diag
+    lines.append(
+        f"""    <inertial>
+      <pose>{_vec(inertial.com)} 0 0 0</pose>
+      <mass>{_f(inertial.mass)}</mass>
+      <inertia><ixx>{_f(ixx)}</ixx><iyy>{_f(iyy)}</iyy><izz>{_f(izz)}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+    </inertial>"""
+    )
+    for i, shape in enumerate(shapes):
+        shape_pose, geometry = _geometry_xml(shape)
+        lines.append(
+            f"""    <collision name="{name}_collision_{i}">
+      <pose>{shape_pose}</pose>
+      <geometry>{geometry}</geometry>
+{_proximity(shape)}
+    </collision>
+    <visual name="{name}_visual_{i}">
+      <pose>{shape_pose}</pose>
+      <geometry>{geometry}</geometry>
+      <material><diffuse>{color}</diffuse></material>
+    </visual>"""
+        )
+    lines.append("  </link>")
+    return "\n".join(lines)
+
+
+def _joint(name: str, parent: str, child: str, axis: tuple[int, int, int], upper: float,
+           effort: float, mimic: str | None = None) -> str:
+    mimic_xml = f'\n    <drake:mimic joint="{mimic}" multiplier="1" offset="0"/>' if mimic else ""
+    return f"""  <joint name="{name}" type="revolute">
+    <parent>{parent}</parent>
+    <child>{child}</child>{mimic_xml}
+    <axis>
+      <xyz>{_vec(axis)}</xyz>
+      <limit><lower>0</lower><upper>{_f(upper)}</upper><effort>{_f(effort)}</effort></limit>
+    </axis>
+  </joint>"""
+
+
+def hand_sdf() -> str:
+    """The whole BH8-280 SDFormat text."""
+    parts = [_link(PALM, None, PALM_INERTIAL, PALM_GEOMETRY, COLORS["palm"])]
+    parts.append(
+        f'  <frame name="palm_surface" attached_to="{PALM}"><pose>0 0 {_f(PALM_SURFACE_HEIGHT)} 0 0 0</pose></frame>'
+    )
+    links: list[str] = []
+    for finger in FINGERS:
+        prox, dist = f"{finger}_proximal", f"{finger}_distal"
+        if finger == "F3":
+            parts.append(_link(prox, (PALM, F3_PROXIMAL_ORIGIN), PROXIMAL_INERTIAL, PROXIMAL_GEOMETRY, COLORS["link"]))
+            parent = PALM
+        else:
+            knuckle = f"{finger}_knuckle"
+            origin = F1_SPREAD_ORIGIN if finger == "F1" else F2_SPREAD_ORIGIN
+            parts.append(_link(knuckle, (PALM, origin), KNUCKLE_INERTIAL, KNUCKLE_GEOMETRY, COLORS["knuckle"]))
+            parts.append(_link(prox, (knuckle, KNUCKLE_TO_PROXIMAL), PROXIMAL_INERTIAL, PROXIMAL_GEOMETRY, COLORS["link"]))
+            parent = knuckle
+            links.append(knuckle)
+            # F1 turns about -z, F2 about +z: one spread motor, mirrored (F2 mimics F1).
+            parts.append(
+                _joint(f"{finger}_spread_joint", PALM, knuckle, (0, 0, -1 if finger == "F1" else 1), SPREAD_LIMIT,
+                       SPREAD_EFFORT if finger == "F1" else 0.0, mimic=None if finger == "F1" else "F1_spread_joint")
+            )
+        parts.append(_link(dist, (prox, PROXIMAL_TO_DISTAL), DISTAL_INERTIAL, DISTAL_GEOMETRY, COLORS["link"]))
+        parts.append(_joint(f"{finger}_proximal_joint", parent, prox, (0, 0, 1), PROXIMAL_LIMIT, PROXIMAL_EFFORT))
+        parts.append(_joint(f"{finger}_distal_joint", prox, dist, (0, 0, 1), DISTAL_LIMIT, DISTAL_EFFORT))
+        links += [prox, dist]
+    members = "\n".join(f"    <drake:member>{n}</drake:member>" for n in [PALM, *links])
+    # The real hand's links never collide with each other in use (HERB SRDF filters them all).
+    parts.append(
+        f"""  <drake:collision_filter_group name="hand_self">
+{members}
+    <drake:ignored_collision_filter_group>hand_self</drake:ignored_collision_filter_group>
+  </drake:collision_filter_group>"""
+    )
+    body = "\n".join(parts)
+    return (
+        '<?xml version="1.0"?>\n'
+        "<!-- Generated by `python -m haptic_drake.models`; do not edit. -->\n"
+        f'<sdf version="1.9" xmlns:drake="http://drake.mit.edu">\n<model name="{MODEL_NAME}">\n'
+        f"{body}\n</model>\n</sdf>\n"
+    )
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write through a temporary file and rename, so a crash never leaves half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_hand_model(out_dir: Path) -> list[Path]:
+    """Write ``bh280.sdf`` into ``out_dir``; returns the written paths."""
+    path = Path(out_dir) / HAND_FILE
+    atomic_write_text(path, hand_sdf())
+    return [path]

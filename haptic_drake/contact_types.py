@@ -1,0 +1,89 @@
+"""Plain data carried between systems: per-finger contacts and one grasp's outcome.
+
+Kept free of Drake so that pure code (features, database, tables) can use it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FINGER_NAMES: tuple[str, str, str] = ("F1", "F2", "F3")
+
+
+def _nan(shape: tuple[int, ...]) -> np.ndarray:
+    return np.full(shape, np.nan)
+
+
+@dataclass(frozen=True)
+class FingerContacts:
+    """One contact per finger F1, F2, F3, in the palm frame P (see models/barrett/README.md).
+
+    Rows of invalid fingers hold NaN (position, normal) and 0 (force): a missing contact
+    is never faked.
+    """
+
+    position: np.ndarray = field(default_factory=lambda: _nan((3, 3)))
+    """(3, 3) contact points p_PC, metres."""
+    normal: np.ndarray = field(default_factory=lambda: _nan((3, 3)))
+    """(3, 3) unit outward surface normals of the object at the contacts."""
+    force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """(3,) normal force the object exerts on each finger, newtons (>= 0)."""
+    valid: np.ndarray = field(default_factory=lambda: np.zeros(3, dtype=bool))
+    """(3,) True where the finger touches the object."""
+
+    @property
+    def num_valid(self) -> int:
+        return int(np.count_nonzero(self.valid))
+
+    def to_json(self) -> list[dict]:
+        """The ``fingers`` list of the CLI's JSON output."""
+        out = []
+        for i, name in enumerate(FINGER_NAMES):
+            ok = bool(self.valid[i])
+            out.append(
+                {
+                    "name": name,
+                    "valid": ok,
+                    "position": [float(v) for v in self.position[i]] if ok else None,
+                    "normal": [float(v) for v in self.normal[i]] if ok else None,
+                    "force": float(self.force[i]),
+                }
+            )
+        return out
+
+
+GRASP_STATUSES: tuple[str, str, str] = ("ok", "no_contact", "sim_failure")
+"""ok: all three fingers touch; no_contact: some finger does not; sim_failure: the
+simulation raised (the reason says why)."""
+
+
+@dataclass(frozen=True)
+class GraspPose:
+    """Where the hand grasps, and where the object was put before the grasp.
+
+    The hand turns by ``yaw_deg`` about the vertical axis through the support's origin
+    (the object's nominal position). The object is placed at ``(object_dx, object_dy)``
+    from that axis and turned by ``object_yaw_deg`` about its own vertical axis.
+    """
+
+    yaw_deg: float
+    object_dx: float = 0.0
+    object_dy: float = 0.0
+    object_yaw_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class GraspOutcome:
+    """What one grasp cycle produced."""
+
+    object: str
+    """YCB id of the grasped object."""
+    pose: GraspPose
+    contacts: FingerContacts
+    status: str
+    """One of GRASP_STATUSES."""
+    reason: str = ""
+    X_PO: np.ndarray = field(default_factory=lambda: np.full((4, 4), np.nan))
+    """Pose of the object frame O in the palm frame P when the contacts were read (4x4)."""

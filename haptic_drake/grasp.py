@@ -1,0 +1,220 @@
+"""One grasp cycle in full physics: open, place the hand at yaw phi, approach, close, hold,
+read the contacts, release, retreat.
+
+:class:`GraspSequencer` is the cycle's clock (a LeafSystem that commands the wrist and the
+grip from the time since the cycle began); :class:`GraspRunner` builds the diagram once
+per object and runs any number of cycles from a fresh initial state, deterministically.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector, Context, Diagram, DiagramBuilder, LeafSystem
+
+from haptic_drake import barrett
+from haptic_drake.config import ApproachConfig, GraspConfig, GraspCycleConfig
+from haptic_drake.contact_types import FingerContacts, GraspOutcome, GraspPose
+from haptic_drake.contacts import ContactExtractor
+from haptic_drake.hand import GRIP_SIZE, BarrettHandDriver
+from haptic_drake.scene import GraspScene, add_grasp_scene, object_pose
+
+
+def smoothstep(s: np.ndarray | float) -> tuple[float, float]:
+    """(value, d value / d s) of the cubic smoothstep on [0, 1]."""
+    s = min(max(float(s), 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
+
+
+def cycle_setpoints(
+    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Grip command (4) and wrist desired state (yaw, approach, their rates) at cycle
+    time ``tau``: a pure function of the schedule."""
+    t_close, t_read = cycle.approach_time, cycle.read_time
+    t_retreat = t_read + cycle.release_time
+    if tau < t_retreat:
+        s, ds = smoothstep(tau / cycle.approach_time)
+        slide, rate = approach.standoff * s, approach.standoff * ds / cycle.approach_time
+    else:
+        s, ds = smoothstep((tau - t_retreat) / cycle.retreat_time)
+        slide, rate = approach.standoff * (1.0 - s), -approach.standoff * ds / cycle.retreat_time
+    closing = t_close <= tau < t_read
+    motor = math.radians(cycle.grip_closed_deg) if closing else 0.0
+    grip = np.array([motor, motor, motor, math.radians(approach.spread_deg)])
+    return grip, np.array([yaw, slide, 0.0, rate])
+
+
+class GraspSequencer(LeafSystem):
+    """The grasp cycle's clock.
+
+    Output ports:
+        grip (4): for :class:`BarrettHandDriver`'s grip input.
+        wrist_desired_state (4): yaw, approach, and their rates, for the wrist servos.
+    State (discrete): cycle start time (s) and the yaw phi of this cycle (rad).
+    """
+
+    def __init__(self, cycle: GraspCycleConfig, approach: ApproachConfig):
+        super().__init__()
+        self._cycle, self._approach = cycle, approach
+        self._state = self.DeclareDiscreteState(np.zeros(2))
+        deps = {self.time_ticket(), self.xd_ticket()}
+        self.DeclareVectorOutputPort("grip", GRIP_SIZE, self._calc_grip, prerequisites_of_calc=deps)
+        self.DeclareVectorOutputPort(
+            "wrist_desired_state", 4, self._calc_wrist, prerequisites_of_calc=deps
+        )
+
+    def start_cycle(self, context: Context, start_time: float, yaw: float) -> None:
+        context.SetDiscreteState(self._state, np.array([start_time, yaw]))
+
+    def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        start, yaw = context.get_discrete_state(self._state).get_value()
+        return cycle_setpoints(context.get_time() - start, self._cycle, self._approach, yaw)
+
+    def _calc_grip(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self._setpoints(context)[0])
+
+    def _calc_wrist(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self._setpoints(context)[1])
+
+
+@dataclass(frozen=True)
+class GraspDiagram:
+    diagram: Diagram
+    scene: GraspScene
+    driver: BarrettHandDriver
+    sequencer: GraspSequencer
+    extractor: ContactExtractor
+
+
+def build_grasp_diagram(
+    object_name: str, config: GraspConfig | None = None, meshcat: Meshcat | None = None
+) -> GraspDiagram:
+    """Plant, hand driver, cycle sequencer and contact extractor, wired by port name.
+    Headless unless a Meshcat is given."""
+    config = config or GraspConfig()
+    builder = DiagramBuilder()
+    scene = add_grasp_scene(builder, object_name, config.scene)
+    plant = scene.plant
+    driver = builder.AddNamedSystem(
+        "hand_driver", BarrettHandDriver(plant, scene.hand, config.scene.hand)
+    )
+    sequencer = builder.AddNamedSystem("grasp_sequencer", GraspSequencer(config.cycle, scene.approach))
+    extractor = builder.AddNamedSystem(
+        "contact_extractor",
+        ContactExtractor(plant, scene.hand, scene.object_body, config.contacts),
+    )
+    builder.Connect(sequencer.GetOutputPort("grip"), driver.GetInputPort("grip"))
+    builder.Connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
+    builder.Connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(scene.hand))
+    builder.Connect(
+        sequencer.GetOutputPort("wrist_desired_state"), plant.get_desired_state_input_port(scene.wrist)
+    )
+    builder.Connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
+    builder.Connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
+    builder.ExportOutput(extractor.GetOutputPort("contacts"), "contacts")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+        )
+    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor)
+
+
+def validate_yaw(yaw_deg: float) -> float:
+    if not (math.isfinite(yaw_deg) and 0.0 <= yaw_deg < 360.0):
+        raise ValueError(f"yaw {yaw_deg!r} deg is out of range: the hand yaw must be in [0, 360)")
+    return float(yaw_deg)
+
+
+class GraspRunner:
+    """Runs grasp cycles on one object; builds its diagram once.
+
+    Every :meth:`run` starts from the same initial state (only the hand yaw and the
+    object's placement change), so a grasp is reproducible bit for bit.
+    """
+
+    def __init__(self, object_name: str, config: GraspConfig | None = None,
+                 meshcat: Meshcat | None = None):
+        self.config = config or GraspConfig()
+        self.parts = build_grasp_diagram(object_name, self.config, meshcat)
+        self.simulator = Simulator(self.parts.diagram)
+        self.simulator.set_target_realtime_rate(1.0 if meshcat is not None else 0.0)
+        self._default_context = self.parts.diagram.CreateDefaultContext()
+        self.last_wall_time = 0.0
+        self.last_num_steps = 0
+
+    @property
+    def object_id(self) -> str:
+        return self.parts.scene.object_info.ycb_id
+
+    def _reset(self, pose: GraspPose) -> None:
+        parts, scene = self.parts, self.parts.scene
+        context = self.simulator.get_mutable_context()
+        context.SetTimeStateAndParametersFrom(self._default_context)
+        plant_context = scene.plant.GetMyMutableContextFromRoot(context)
+        yaw = math.radians(pose.yaw_deg)
+        spread = math.radians(scene.approach.spread_deg)
+        scene.yaw_joint.set_angle(plant_context, yaw)
+        scene.approach_joint.set_translation(plant_context, 0.0)
+        for finger in ("F1", "F2"):
+            scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_angle(plant_context, spread)
+        scene.plant.SetFreeBodyPose(
+            plant_context, scene.object_body,
+            object_pose(pose.object_dx, pose.object_dy, pose.object_yaw_deg),
+        )
+        parts.sequencer.start_cycle(parts.sequencer.GetMyMutableContextFromRoot(context), 0.0, yaw)
+        parts.driver.set_motor(
+            parts.driver.GetMyMutableContextFromRoot(context), np.array([0.0, 0.0, 0.0, spread])
+        )
+
+    def read_contacts(self) -> tuple[FingerContacts, np.ndarray]:
+        """Contacts now, and the object's pose X_PO in the palm frame."""
+        context = self.simulator.get_context()
+        scene = self.parts.scene
+        contacts = self.parts.extractor.GetOutputPort("contacts").Eval(
+            self.parts.extractor.GetMyContextFromRoot(context)
+        )
+        plant_context = scene.plant.GetMyContextFromRoot(context)
+        X_WP = scene.plant.EvalBodyPoseInWorld(plant_context, scene.palm)
+        X_WO = scene.plant.EvalBodyPoseInWorld(plant_context, scene.object_body)
+        return contacts, (X_WP.inverse() @ X_WO).GetAsMatrix4()
+
+    def run(self, pose: GraspPose, full_cycle: bool = True) -> GraspOutcome:
+        """One grasp cycle; ``full_cycle=False`` stops after reading (skips release and
+        retreat, which a database sweep that resets every grasp does not need)."""
+        validate_yaw(pose.yaw_deg)
+        start = time.perf_counter()
+        self._reset(pose)
+        try:
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(self.config.cycle.read_time)
+            contacts, X_PO = self.read_contacts()
+            if full_cycle:
+                self.simulator.AdvanceTo(self.config.cycle.duration)
+        except RuntimeError as err:  # a solver failure is data, not a crash of the sweep
+            return GraspOutcome(self.object_id, pose, FingerContacts(), "sim_failure", str(err))
+        finally:
+            self.last_wall_time = time.perf_counter() - start
+            self.last_num_steps = self.simulator.get_num_steps_taken()
+        if contacts.num_valid == 3:
+            return GraspOutcome(self.object_id, pose, contacts, "ok", "", X_PO)
+        missing = [barrett.FINGERS[i] for i in range(3) if not contacts.valid[i]]
+        return GraspOutcome(
+            self.object_id, pose, contacts, "no_contact", "no contact on " + ", ".join(missing), X_PO
+        )
+
+
+def run_grasp(object_name: str, yaw_deg: float, config: GraspConfig | None = None,
+              meshcat: Meshcat | None = None) -> GraspOutcome:
+    """One grasp of one object at one hand yaw (convenience for scripts and the CLI)."""
+    validate_yaw(yaw_deg)
+    return GraspRunner(object_name, config, meshcat).run(GraspPose(yaw_deg=yaw_deg))
+
+
+def default_grasp_config() -> GraspConfig:
+    return GraspConfig()

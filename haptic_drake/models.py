@@ -1,0 +1,88 @@
+"""Where the model files live, and the generator that rewrites them.
+
+Models are found through a Drake ``PackageMap`` entry ``haptic_drake`` whose
+``package.xml`` is located from the ``haptic_drake_models`` package's ``__file__`` (the
+top-level ``models/`` folder in a source checkout, package data in a wheel), never from
+the working directory.
+
+Regenerate every model file, bit for bit::
+
+    python -m haptic_drake.models            # or: haptic-drake models
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+from pathlib import Path
+
+import haptic_drake_models
+from pydrake.multibody.parsing import PackageMap
+
+PACKAGE_NAME = "haptic_drake"
+
+
+def models_dir() -> Path:
+    """The folder that holds ``package.xml``, ``barrett/`` and ``ycb/``."""
+    return Path(haptic_drake_models.__file__).resolve().parent
+
+
+def add_package(package_map: PackageMap) -> None:
+    """Register the ``haptic_drake`` package (idempotent)."""
+    if not package_map.Contains(PACKAGE_NAME):
+        package_map.AddPackageXml(str(models_dir() / "package.xml"))
+
+
+def resolve_url(url: str) -> Path:
+    """Turn a ``package://haptic_drake/...`` URL into a file path, checking it exists."""
+    prefix = f"package://{PACKAGE_NAME}/"
+    if not url.startswith(prefix):
+        raise ValueError(f"not a {PACKAGE_NAME} package URL: {url!r}")
+    path = models_dir() / url[len(prefix):]
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"model file missing: {path} (from {url}); regenerate with "
+            "`python -m haptic_drake.models`"
+        )
+    return path
+
+
+def model_files() -> list[Path]:
+    """Every model file (SDFormat and meshes), sorted, relative paths from models_dir()."""
+    root = models_dir()
+    files = [p for ext in ("*.sdf", "*.obj") for p in root.rglob(ext)]
+    return sorted(p.relative_to(root) for p in files)
+
+
+def model_hashes() -> dict[str, str]:
+    """SHA-256 of every model file, keyed by its path relative to models_dir()."""
+    root = models_dir()
+    return {
+        str(rel): hashlib.sha256((root / rel).read_bytes()).hexdigest() for rel in model_files()
+    }
+
+
+def generate_models(out_dir: Path | None = None) -> list[Path]:
+    """Write the Barrett hand and every YCB object model; returns the files written."""
+    from haptic_drake import barrett, ycb  # generation needs trimesh; keep import lazy
+
+    out = Path(out_dir) if out_dir is not None else models_dir()
+    return barrett.write_hand_model(out / "barrett") + ycb.write_object_models(out / "ycb")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m haptic_drake.models",
+        description="Regenerate the Barrett hand and YCB object model files (deterministic).",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output folder (default: the package's models/)"
+    )
+    args = parser.parse_args(argv)
+    for path in generate_models(args.out):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

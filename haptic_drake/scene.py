@@ -1,0 +1,155 @@
+"""The grasp scene: a Barrett hand on a position-controlled wrist above one YCB object.
+
+World frame W: +z up, the support's top face is z = 0 and the object's nominal position
+is the origin. The wrist is a chain world -> ``wrist_yaw`` (revolute about W z through
+the origin) -> ``wrist_approach`` (prismatic along the approach axis) -> weld -> palm,
+so the hand turns about the object's vertical axis by the paper's yaw phi and then
+approaches it. Both wrist joints and the hand's joints are implicit-PD servos (SAP).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddContactMaterial,
+    Box,
+    ProximityProperties,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant
+from pydrake.multibody.tree import (
+    Body,
+    ModelInstanceIndex,
+    PdControllerGains,
+    PrismaticJoint,
+    RevoluteJoint,
+    SpatialInertia,
+    UnitInertia,
+)
+from pydrake.systems.framework import DiagramBuilder
+
+from haptic_drake import barrett, models
+from haptic_drake.config import ApproachConfig, SceneConfig
+from haptic_drake.objects import ObjectInfo, resolve_object
+
+APPROACH_DIRECTIONS = ("top", "side")
+
+
+@dataclass(frozen=True)
+class GraspScene:
+    """Handles to what :func:`add_grasp_scene` built (valid for the builder's diagram)."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    hand: ModelInstanceIndex
+    wrist: ModelInstanceIndex
+    object_instance: ModelInstanceIndex
+    object_info: ObjectInfo
+    object_body: Body
+    palm: Body
+    yaw_joint: RevoluteJoint
+    approach_joint: PrismaticJoint
+    approach: ApproachConfig
+
+
+def palm_pose_at_start(approach: ApproachConfig) -> RigidTransform:
+    """Pose X_YP of the palm in the wrist-yaw frame Y (= W at yaw 0) before the approach."""
+    if approach.direction == "top":
+        # Palm +z down; palm +y along -W y, so F3 sits on the -y side at yaw 0.
+        R = RotationMatrix.MakeXRotation(np.pi)
+        surface = approach.height + approach.standoff
+        p = np.array([0.0, -approach.palm_offset, surface + barrett.PALM_SURFACE_HEIGHT])
+    elif approach.direction == "side":
+        # Palm +z along -W x (facing the object axis from +x), palm +x up, +y along W y:
+        # every finger closes in a horizontal plane.
+        R = RotationMatrix(np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]))
+        distance = approach.reach + approach.standoff + barrett.PALM_SURFACE_HEIGHT
+        p = np.array([distance, approach.palm_offset, approach.height])
+    else:
+        raise ValueError(
+            f"unknown approach direction {approach.direction!r}; use one of {APPROACH_DIRECTIONS}"
+        )
+    return RigidTransform(R, p)
+
+
+def approach_axis(approach: ApproachConfig) -> np.ndarray:
+    """Unit direction (in W at yaw 0) in which the wrist moves toward the object."""
+    return np.array([0.0, 0.0, -1.0]) if approach.direction == "top" else np.array([-1.0, 0.0, 0.0])
+
+
+def _add_table(plant: MultibodyPlant, config: SceneConfig) -> None:
+    t = config.table
+    props = ProximityProperties()
+    AddCompliantHydroelasticProperties(
+        resolution_hint=1.0, hydroelastic_modulus=t.hydroelastic_modulus, properties=props
+    )
+    AddContactMaterial(
+        dissipation=t.dissipation,
+        friction=CoulombFriction(t.friction, t.friction),
+        properties=props,
+    )
+    X_WT = RigidTransform([0.0, 0.0, -t.thickness / 2])
+    shape = Box(t.size_x, t.size_y, t.thickness)
+    plant.RegisterCollisionGeometry(plant.world_body(), X_WT, shape, "table", props)
+    plant.RegisterVisualGeometry(plant.world_body(), X_WT, shape, "table_visual",
+                                 np.array([0.55, 0.45, 0.35, 1.0]))
+
+
+def _add_wrist(plant: MultibodyPlant, config: SceneConfig, approach: ApproachConfig):
+    wrist = plant.AddModelInstance("wrist")
+    inertia = SpatialInertia(0.2, np.zeros(3), UnitInertia.SolidSphere(0.02))
+    yaw_link = plant.AddRigidBody("wrist_yaw_link", wrist, inertia)
+    carriage = plant.AddRigidBody("wrist_carriage", wrist, inertia)
+    yaw = plant.AddJoint(RevoluteJoint(
+        "wrist_yaw", plant.world_frame(), yaw_link.body_frame(), [0.0, 0.0, 1.0], damping=0.0))
+    slide = plant.AddJoint(PrismaticJoint(
+        "wrist_approach", yaw_link.body_frame(), carriage.body_frame(),
+        approach_axis(approach), -0.5, 0.5))
+    w = config.wrist
+    for joint, kp, kd in ((yaw, w.yaw_kp, w.yaw_kd), (slide, w.approach_kp, w.approach_kd)):
+        actuator = plant.AddJointActuator(joint.name(), joint)
+        actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
+    return wrist, carriage, yaw, slide
+
+
+def add_grasp_scene(
+    builder: DiagramBuilder, object_name: str, config: SceneConfig | None = None
+) -> GraspScene:
+    """Add plant + scene graph with hand, wrist, support and object; finalizes the plant."""
+    config = config or SceneConfig()
+    info = resolve_object(object_name)
+    if info.ycb_id not in config.approaches:
+        raise KeyError(f"scene config has no approach for {info.ycb_id}")
+    approach = config.approaches[info.ycb_id]
+    palm_pose_at_start(approach)  # validates the direction before building anything
+    plant, scene_graph = AddMultibodyPlant(config.plant, builder)
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    models.resolve_url(barrett.HAND_URL)
+    models.resolve_url(info.model_url)
+    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    (obj,) = parser.AddModels(url=info.model_url)
+
+    _add_table(plant, config)
+    wrist, carriage, yaw, slide = _add_wrist(plant, config, approach)
+    palm = plant.GetBodyByName(barrett.PALM, hand)
+    plant.WeldFrames(carriage.body_frame(), palm.body_frame(), palm_pose_at_start(approach))
+    if not config.hand_gravity:
+        plant.set_gravity_enabled(hand, False)
+        plant.set_gravity_enabled(wrist, False)
+    plant.Finalize()
+    return GraspScene(
+        plant=plant, scene_graph=scene_graph, hand=hand, wrist=wrist, object_instance=obj,
+        object_info=info, object_body=plant.GetBodyByName(info.ycb_id, obj), palm=palm,
+        yaw_joint=yaw, approach_joint=slide, approach=approach,
+    )
+
+
+def object_pose(dx: float = 0.0, dy: float = 0.0, yaw_deg: float = 0.0) -> RigidTransform:
+    """Initial pose X_WO of the object on the support (resting on z = 0)."""
+    return RigidTransform(RollPitchYaw(0.0, 0.0, np.radians(yaw_deg)), [dx, dy, 0.0])

@@ -1,0 +1,165 @@
+"""The Barrett hand model against the fact sheet, and its drive (couplings, TorqueSwitch)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.geometry import AddRigidHydroelasticProperties, Box, ProximityProperties
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from haptic_drake import barrett, models
+from haptic_drake.config import DEFAULT_TIME_STEP, HandConfig, SceneConfig
+from haptic_drake.hand import BarrettHandDriver, finger_targets, update_clutch
+
+
+def _hand_plant(time_step: float = 0.0) -> tuple[MultibodyPlant, object]:
+    plant = MultibodyPlant(time_step)
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    plant.Finalize()
+    return plant, hand
+
+
+def test_joint_names_and_limits_match_fact_sheet():
+    plant, hand = _hand_plant()
+    expected = {
+        "F1_spread_joint": 180, "F2_spread_joint": 180,
+        "F1_proximal_joint": 140, "F2_proximal_joint": 140, "F3_proximal_joint": 140,
+        "F1_distal_joint": 48, "F2_distal_joint": 48, "F3_distal_joint": 48,
+    }
+    for name, upper_deg in expected.items():
+        joint = plant.GetJointByName(name, hand)
+        assert joint.position_lower_limits()[0] == 0.0
+        assert math.degrees(joint.position_upper_limits()[0]) == pytest.approx(upper_deg)
+    assert plant.num_positions() == 8  # F3 has no spread joint
+
+
+def test_masses_match_barrett_values():
+    plant, hand = _hand_plant()
+    mass = {plant.get_body(i).name(): plant.get_body(i).default_mass() for i in plant.GetBodyIndices(hand)}
+    assert mass["palm"] == pytest.approx(0.60858)
+    assert mass["F1_knuckle"] == mass["F2_knuckle"] == pytest.approx(0.14109)
+    for f in barrett.FINGERS:
+        assert mass[f"{f}_proximal"] == pytest.approx(0.062139)
+        assert mass[f"{f}_distal"] == pytest.approx(0.04166)
+    assert sum(mass.values()) == pytest.approx(1.20, abs=0.01)
+
+
+def test_forward_kinematics_matches_fact_sheet():
+    plant, hand = _hand_plant()
+    context = plant.CreateDefaultContext()
+    tip = np.array([0.05, 0.0095, 0.0])  # Barrett's tip frame in the distal link
+
+    def f3_tip(prox: float, dist: float) -> np.ndarray:
+        plant.GetJointByName("F3_proximal_joint").set_angle(context, prox)
+        plant.GetJointByName("F3_distal_joint").set_angle(context, dist)
+        return plant.GetFrameByName("F3_distal").CalcPoseInWorld(context).multiply(tip)
+
+    np.testing.assert_allclose(f3_tip(0, 0), [0, 0.152, 0.118], atol=1.5e-3)
+    np.testing.assert_allclose(f3_tip(2.443, 2.443 / 3), [0, -0.033, 0.075], atol=1.5e-3)
+    # Spread 90 deg puts F1 on -x, F2 on +x (a "T").
+    plant.GetJointByName("F1_spread_joint").set_angle(context, math.pi / 2)
+    plant.GetJointByName("F2_spread_joint").set_angle(context, math.pi / 2)
+    p1 = plant.GetFrameByName("F1_proximal").CalcPoseInWorld(context).translation()
+    p2 = plant.GetFrameByName("F2_proximal").CalcPoseInWorld(context).translation()
+    assert p1[0] == pytest.approx(-0.075, abs=1e-3) and p2[0] == pytest.approx(0.075, abs=1e-3)
+
+
+def test_hand_contact_geometry_is_compliant_and_self_filtered():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(SceneConfig().plant, builder)
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    plant.Finalize()
+    inspector = scene_graph.model_inspector()
+    geometries = [g for b in plant.GetBodyIndices(hand)
+                  for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+    assert len(geometries) == 4 + 2 * 2 + 3 * (1 + 2)
+    for g in geometries:
+        props = inspector.GetProximityProperties(g)
+        assert props.GetProperty("hydroelastic", "hydroelastic_modulus") == barrett.HAND_MODULUS
+    assert all(inspector.CollisionFiltered(a, b) for a in geometries for b in geometries if a != b)
+
+
+def test_torque_switch_pure_rules():
+    motor = np.array([1.0, 1.0, 1.0])
+    blocked = np.zeros(3, dtype=bool)
+    prox, dist = finger_targets(motor, blocked, np.zeros(3))
+    np.testing.assert_allclose(dist, prox / 3)
+    # F2 lags its motor by more than the clutch allows: it breaks away at m = 1.
+    blocked, theta_b = update_clutch(motor, np.array([0.99, 0.5, 1.0]), blocked, np.zeros(3), 0.025)
+    assert blocked.tolist() == [False, True, False] and theta_b[1] == 1.0
+    prox, dist = finger_targets(np.array([1.0, 1.3, 1.0]), blocked, theta_b)
+    assert prox[1] == 1.0 and dist[1] == pytest.approx(1.3 * 4 / 3 - 1.0)
+    # Reopening below the breakaway angle re-engages the clutch.
+    blocked, _ = update_clutch(np.array([0.9, 0.9, 0.9]), np.array([0.9, 0.9, 0.9]), blocked, theta_b, 0.025)
+    assert not blocked.any()
+
+
+def _closing_hand(obstacle: bool, duration: float = 0.8):
+    """Hand welded palm-up in the world, all grips closing; optionally a rigid block in
+    F3's path. Returns logged (time, q) samples and the final breakaway flags."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(SceneConfig().plant, builder)
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    if obstacle:
+        props = ProximityProperties()
+        AddRigidHydroelasticProperties(0.01, props)
+        # A block over the palm, in F3's closing path (F3 sweeps the +y half above z 0.1).
+        plant.RegisterCollisionGeometry(
+            plant.world_body(), RigidTransform([0.0, 0.02, 0.16]), Box(0.06, 0.04, 0.04), "block", props)
+    plant.Finalize()
+    driver = builder.AddSystem(BarrettHandDriver(plant, hand, HandConfig()))
+    grip = builder.AddSystem(ConstantVectorSource(np.array([2.443, 2.443, 2.443, 0.0])))
+    builder.Connect(grip.get_output_port(), driver.GetInputPort("grip"))
+    builder.Connect(plant.get_state_output_port(hand), driver.GetInputPort("hand_state"))
+    builder.Connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(hand))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyContextFromRoot(context)
+    prox = plant.GetJointByName("F3_proximal_joint")
+    dist = plant.GetJointByName("F3_distal_joint")
+    samples = []
+    for t in np.arange(0.05, duration + 1e-9, 0.05):
+        simulator.AdvanceTo(t)
+        samples.append((t, prox.get_angle(plant_context), dist.get_angle(plant_context)))
+    flags = driver.GetOutputPort("breakaway").Eval(driver.GetMyContextFromRoot(context))
+    return np.array(samples), flags
+
+
+def test_free_closing_keeps_distal_at_one_third_of_proximal():
+    samples, flags = _closing_hand(obstacle=False, duration=0.6)
+    moving = samples[samples[:, 1] > 0.2]
+    assert len(moving) >= 5
+    np.testing.assert_allclose(moving[:, 2] / moving[:, 1], 1 / 3, atol=0.03)
+    assert not flags.any()
+
+
+def test_breakaway_when_proximal_is_blocked():
+    samples, flags = _closing_hand(obstacle=True, duration=1.0)
+    assert flags[2] == 1.0, "F3's TorqueSwitch should have slipped"
+    prox_end = samples[-4:, 1]
+    # The proximal link stopped (blocked), far short of closed ...
+    assert np.ptp(prox_end) < 0.02 and prox_end[-1] < 1.8
+    # ... while the distal link kept closing past the 1/3 ratio, toward its limit.
+    assert samples[-1, 2] > samples[-1, 1] / 3 + 0.15
+
+
+def test_driver_period_is_multiple_of_plant_step():
+    config = SceneConfig()
+    ratio = config.hand.period / config.plant.time_step
+    assert ratio == pytest.approx(round(ratio)) and DEFAULT_TIME_STEP == config.plant.time_step
