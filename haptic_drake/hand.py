@@ -61,6 +61,13 @@ def update_clutch(
     return blocked, theta_b
 
 
+def stall_motor_angle(q_distal: np.ndarray, theta_b: np.ndarray, stall_error: float) -> np.ndarray:
+    """Largest motor angle of a broken-away finger: where its distal target leads the
+    link (or the joint limit) by ``stall_error``."""
+    lead = np.minimum(q_distal + stall_error, barrett.DISTAL_LIMIT)
+    return (lead + theta_b) / DISTAL_PER_MOTOR
+
+
 class BarrettHandDriver(LeafSystem):
     """Grip commands in, desired joint states for the hand's PD servos out.
 
@@ -96,6 +103,11 @@ class BarrettHandDriver(LeafSystem):
             return instance_positions.index(plant.GetJointByName(joint_name, hand).position_start())
 
         self._proximal_q = np.array([position_index(f"{f}_proximal_joint") for f in FINGERS])
+        self._distal_q = np.array([position_index(f"{f}_distal_joint") for f in FINGERS])
+        # A broken-away finger's motor stalls once its distal target leads the link by the
+        # error at which the distal servo hits its torque limit (the real puck stalls too),
+        # so reopening releases the object at once instead of first unwinding a lead.
+        self._stall_error = barrett.DISTAL_EFFORT / config.distal_kp
 
         # Desired-state layout: actuated joints of the hand in actuator-index order.
         actuators = [
@@ -141,8 +153,14 @@ class BarrettHandDriver(LeafSystem):
         target = self._grip.Eval(context)
         step = np.clip(target - motor, -self._speeds * self._dt, self._speeds * self._dt)
         new_motor = motor + step
-        q = self._hand_state.Eval(context)[self._proximal_q]
-        blocked, theta_b = update_clutch(new_motor[:3], q, blocked, theta_b, self._slip_error)
+        hand_q = self._hand_state.Eval(context)
+        blocked, theta_b = update_clutch(
+            new_motor[:3], hand_q[self._proximal_q], blocked, theta_b, self._slip_error
+        )
+        stall = stall_motor_angle(hand_q[self._distal_q], theta_b, self._stall_error)
+        # Never pushes a motor backward: a stalled motor just stops.
+        new_motor[:3] = np.where(blocked, np.minimum(new_motor[:3], np.maximum(stall, motor[:3])), new_motor[:3])
+        step = new_motor - motor
         discrete_state.set_value(
             self._state,
             np.concatenate([new_motor, step / self._dt, blocked.astype(float), theta_b]),
