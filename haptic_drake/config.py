@@ -51,13 +51,14 @@ class ApproachConfig:
 
 
 def _default_approaches() -> Dict[str, ApproachConfig]:
-    # Chosen by measurement (docs/grasp_tuning.md): every finger on the object.
+    # Top grasps, spread 0 (F1, F2 opposite F3), heights chosen by measurement
+    # (docs/grasp_tuning.md): all three fingers on the object at every yaw tried.
     return {
-        "007_tuna_fish_can": ApproachConfig(direction="top", height=0.115, spread_deg=0.0),
-        "025_mug": ApproachConfig(direction="top", height=0.16, spread_deg=0.0),
-        "024_bowl": ApproachConfig(direction="top", height=0.13, spread_deg=0.0),
-        "055_baseball": ApproachConfig(direction="top", height=0.135, spread_deg=0.0),
-        "061_foam_brick": ApproachConfig(direction="top", height=0.155, spread_deg=0.0),
+        "007_tuna_fish_can": ApproachConfig(height=0.125),
+        "025_mug": ApproachConfig(height=0.125),
+        "024_bowl": ApproachConfig(height=0.13),
+        "055_baseball": ApproachConfig(height=0.135),
+        "061_foam_brick": ApproachConfig(height=0.125),
     }
 
 

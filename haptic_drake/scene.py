@@ -117,6 +117,18 @@ def _add_wrist(plant: MultibodyPlant, config: SceneConfig, approach: ApproachCon
     return wrist, carriage, yaw, slide
 
 
+class ModelFileError(RuntimeError):
+    """A model file that exists but Drake cannot parse."""
+
+
+def _parse_model(parser: Parser, url: str) -> list[ModelInstanceIndex]:
+    path = models.resolve_url(url)  # FileNotFoundError naming the file if it is missing
+    try:
+        return parser.AddModels(url=url)
+    except RuntimeError as err:
+        raise ModelFileError(f"malformed model file {path}: {err}") from None
+
+
 def add_grasp_scene(
     builder: DiagramBuilder, object_name: str, config: SceneConfig | None = None
 ) -> GraspScene:
@@ -130,10 +142,8 @@ def add_grasp_scene(
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     parser = Parser(plant)
     models.add_package(parser.package_map())
-    models.resolve_url(barrett.HAND_URL)
-    models.resolve_url(info.model_url)
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
-    (obj,) = parser.AddModels(url=info.model_url)
+    (hand,) = _parse_model(parser, barrett.HAND_URL)
+    (obj,) = _parse_model(parser, info.model_url)
 
     _add_table(plant, config)
     wrist, carriage, yaw, slide = _add_wrist(plant, config, approach)

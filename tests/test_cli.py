@@ -1,0 +1,92 @@
+"""The haptic-drake command line: real grasps, JSON contract, one clear error per bad input."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from haptic_drake import models
+from haptic_drake.cli import main
+from haptic_drake.grasp import GraspRunner, validate_yaw
+from haptic_drake.objects import UnknownObjectError, known_names, resolve_object
+from haptic_drake.scene import ModelFileError
+
+
+def test_grasp_json_contract(capsys):
+    assert main(["grasp", "--object", "mug", "--yaw-deg", "30", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["object"] == "025_mug" and out["yaw_deg"] == 30.0
+    assert [f["name"] for f in out["fingers"]] == ["F1", "F2", "F3"]
+    for finger in out["fingers"]:
+        assert finger["valid"] is True
+        assert len(finger["position"]) == 3 and len(finger["normal"]) == 3
+        assert sum(v * v for v in finger["normal"]) == pytest.approx(1.0)
+        assert finger["force"] > 0
+
+
+def test_grasp_table_output(capsys):
+    assert main(["grasp", "--object", "061_foam_brick", "--yaw-deg", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "061_foam_brick at yaw 0 deg: ok" in out and out.count(" yes ") == 3
+
+
+def test_unknown_object_lists_known_ones(capsys):
+    assert main(["grasp", "--object", "teapot"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "teapot" in err
+    for name in ("025_mug", "024_bowl", "055_baseball", "061_foam_brick", "007_tuna_fish_can"):
+        assert name in err
+
+
+@pytest.mark.parametrize("yaw", ["-1", "360", "nan", "1e9"])
+def test_yaw_out_of_range(capsys, yaw):
+    assert main(["grasp", "--object", "mug", "--yaw-deg", yaw]) == 2
+    assert "yaw" in capsys.readouterr().err
+
+
+def test_names_resolve_by_id_alias_and_number():
+    assert resolve_object("MUG").ycb_id == "025_mug"
+    assert resolve_object("25").ycb_id == "025_mug"
+    assert resolve_object("055_baseball").alias == "baseball"
+    assert len(known_names()) == 10
+    with pytest.raises(UnknownObjectError):
+        resolve_object("")
+    with pytest.raises(ValueError):
+        validate_yaw(float("inf"))
+
+
+@pytest.fixture
+def models_copy(tmp_path, monkeypatch) -> Path:
+    """A private copy of the model folder that tests may break."""
+    root = tmp_path / "models"
+    shutil.copytree(models.models_dir(), root)
+    monkeypatch.setattr(models, "models_dir", lambda: root)
+    return root
+
+
+def test_missing_model_file_is_named(models_copy):
+    (models_copy / "ycb" / "025_mug" / "025_mug.sdf").unlink()
+    with pytest.raises(FileNotFoundError, match="025_mug.sdf"):
+        GraspRunner("mug")
+
+
+def test_malformed_model_file_is_named(models_copy):
+    path = models_copy / "barrett" / "bh280.sdf"
+    path.write_text(path.read_text()[:5000])
+    with pytest.raises(ModelFileError, match="bh280.sdf"):
+        GraspRunner("mug")
+
+
+def test_console_script_help():
+    exe = shutil.which("haptic-drake")
+    cmd = [exe] if exe else [sys.executable, "-m", "haptic_drake"]
+    out = subprocess.run(cmd + ["--help"], capture_output=True, text=True, check=True).stdout
+    assert "grasp" in out
+    for verb in ("grasp", "models"):
+        sub = subprocess.run(cmd + [verb, "--help"], capture_output=True, text=True, check=True)
+        assert "usage" in sub.stdout
