@@ -49,3 +49,23 @@ def test_built_wheel_carries_and_finds_every_model(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
                          capture_output=True, text=True, check=True)
     assert "025_mug.sdf" in out.stdout
+
+
+def test_models_need_no_remote_package():
+    """Nothing here may download at run time: every model parses with Drake's remote
+    drake_models package removed from the package map."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from haptic_drake import barrett
+    from haptic_drake.objects import OBJECTS
+
+    plant = MultibodyPlant(0.0)
+    parser = Parser(plant)
+    package_map = parser.package_map()
+    package_map.Remove("drake_models")
+    assert package_map.GetPackageNames() == ["drake"]
+    models.add_package(package_map)
+    parser.SetAutoRenaming(True)
+    for url in [barrett.HAND_URL] + [o.model_url for o in OBJECTS]:
+        assert parser.AddModels(url=url)
