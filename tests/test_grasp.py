@@ -126,3 +126,23 @@ def test_config_round_trips_through_yaml():
     config = load_config(GraspConfig, text="cycle: {hold_time: 0.25}")
     assert config.cycle.hold_time == 0.25
     assert dump_config(load_config(GraspConfig, text=dump_config(config))) == dump_config(config)
+
+
+def test_side_approach_closes_fingers_horizontally_on_the_baseball():
+    config = load_config(GraspConfig, text=(
+        "scene: {approaches: {055_baseball: {direction: side, height: 0.047, reach: 0.04}}}"))
+    outcome = GraspRunner("055_baseball", config).run(GraspPose(yaw_deg=90.0), full_cycle=False)
+    assert outcome.status == "ok", outcome.reason
+    p_O, n_O = to_object_frame(outcome)
+    offset = p_O - [0, 0, BALL_RADIUS]
+    np.testing.assert_allclose(np.linalg.norm(offset, axis=1), BALL_RADIUS, atol=2.5e-3)
+    radial = offset / np.linalg.norm(offset, axis=1)[:, None]
+    assert np.all(np.einsum("ij,ij->i", radial, n_O) > np.cos(np.radians(5)))
+    # Fingers close horizontally: F1 below the palm centre, F2 above it (palm x is up).
+    assert p_O[0, 2] < p_O[2, 2] < p_O[1, 2]
+
+
+def test_unknown_approach_direction_is_one_clear_error():
+    config = load_config(GraspConfig, text="scene: {approaches: {025_mug: {direction: below}}}")
+    with pytest.raises(ValueError, match="approach direction 'below'"):
+        GraspRunner("mug", config)
