@@ -56,7 +56,7 @@ def main() -> None:
     args = parser.parse_args()
     yaws = [float(y) for y in args.yaws.split(",")]
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, python "
-          f"{platform.python_version()}, drake {importlib.metadata.version("drake")}")
+          f"{platform.python_version()}, drake {importlib.metadata.version('drake')}")
     print(f"yaws: {yaws}; full cycle {GraspConfig().cycle.duration:.3f} s simulated; "
           f"plant step {GraspConfig().scene.plant.time_step:g} s\n")
     print("| object | build s | wall s / cycle (median) | real-time factor | all 3 fingers | "
