@@ -106,9 +106,16 @@ class HandConfig:
 
 @dataclass
 class GraspCycleConfig:
-    """Timing of one grasp cycle (s): approach, close, hold, read, release, retreat."""
+    """Timing of one grasp cycle (s): approach, close, hold, read, release, retreat.
+
+    The grip starts closing at ``close_start`` (0: together with the approach, which
+    saves simulated time: the fingers need ~0.5 s to swing from open to the object, so
+    they are still far from it when the approach ends). The contacts are read at the end
+    of the hold, ``close_start + close_time + hold_time``.
+    """
 
     approach_time: float = 0.125
+    close_start: float = 0.0
     close_time: float = 0.75
     """Time from the start of closing to the start of the hold."""
     hold_time: float = 0.125
@@ -120,11 +127,23 @@ class GraspCycleConfig:
     @property
     def read_time(self) -> float:
         """When the contacts are read: the end of the hold."""
-        return self.approach_time + self.close_time + self.hold_time
+        return self.close_start + self.close_time + self.hold_time
 
     @property
     def duration(self) -> float:
         return self.read_time + self.release_time + self.retreat_time
+
+    def validate(self) -> None:
+        """One clear error for a schedule that cannot run."""
+        if min(self.approach_time, self.close_time, self.release_time, self.retreat_time) <= 0:
+            raise ValueError("grasp cycle: approach, close, release and retreat times must be > 0")
+        if self.close_start < 0 or self.hold_time < 0:
+            raise ValueError("grasp cycle: close_start and hold_time must be >= 0")
+        if self.read_time <= self.approach_time:
+            raise ValueError(
+                f"grasp cycle: contacts would be read at {self.read_time:g} s, before the "
+                f"approach ends at {self.approach_time:g} s"
+            )
 
 
 @dataclass

@@ -36,7 +36,7 @@ def cycle_setpoints(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, their rates) at cycle
     time ``tau``: a pure function of the schedule."""
-    t_close, t_read = cycle.approach_time, cycle.read_time
+    t_close, t_read = cycle.close_start, cycle.read_time
     t_retreat = t_read + cycle.release_time
     if tau < t_retreat:
         s, ds = smoothstep(tau / cycle.approach_time)
@@ -61,6 +61,7 @@ class GraspSequencer(LeafSystem):
 
     def __init__(self, cycle: GraspCycleConfig, approach: ApproachConfig):
         super().__init__()
+        cycle.validate()
         self._cycle, self._approach = cycle, approach
         self._state = self.DeclareDiscreteState(np.zeros(2))
         deps = {self.time_ticket(), self.xd_ticket()}

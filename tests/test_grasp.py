@@ -115,9 +115,16 @@ def test_cycle_schedule_opens_closes_and_retreats():
     grip0, wrist0 = cycle_setpoints(0.0, cycle, approach, 0.3)
     grip1, wrist1 = cycle_setpoints(cycle.read_time - 1e-3, cycle, approach, 0.3)
     grip2, wrist2 = cycle_setpoints(cycle.duration, cycle, approach, 0.3)
-    assert grip0[0] == 0 and grip1[0] == pytest.approx(np.radians(140)) and grip2[0] == 0
+    # The grip closes from the start (during the approach), opens after the read.
+    assert grip0[0] == grip1[0] == pytest.approx(np.radians(140)) and grip2[0] == 0
     assert wrist0[1] == 0 and wrist1[1] == pytest.approx(approach.standoff) and wrist2[1] == 0
     assert wrist0[0] == wrist1[0] == 0.3
+
+
+def test_impossible_cycle_is_one_clear_error():
+    config = load_config(GraspConfig, text="cycle: {close_time: 0.05, hold_time: 0.0}")
+    with pytest.raises(ValueError, match="before the approach ends"):
+        GraspRunner("mug", config)
 
 
 def test_config_round_trips_through_yaml():
