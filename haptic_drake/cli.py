@@ -62,7 +62,10 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
                 print(f"{finger['name']:6s}  no    (no contact)")
         print(f"wall time {runner.last_wall_time:.2f} s")
     if meshcat is not None:
-        input("Press Enter to quit (the Meshcat page closes with this process)... ")
+        try:
+            input("Press Enter to quit (the Meshcat page closes with this process)... ")
+        except EOFError:  # no terminal (a pipe or CI): nothing to wait for
+            pass
     return 0 if outcome.status != "sim_failure" else 1
 
 

@@ -61,7 +61,6 @@ import difflib
 import functools
 import hashlib
 import importlib.metadata
-import inspect
 import io
 import json
 import math
@@ -704,13 +703,9 @@ _RUNNERS: dict[tuple[str, str | None], Callable[[GraspPose], GraspOutcome]] = {}
 
 
 def _load_grasp_config(config_yaml: str) -> Any:
-    try:
-        from haptic_drake.config import GraspConfig  # type: ignore[attr-defined]
-    except ImportError:
-        from haptic_drake.grasp import GraspConfig  # type: ignore[attr-defined]
-    from pydrake.common.yaml import yaml_load_typed
+    from haptic_drake.config import GraspConfig, load_config
 
-    return yaml_load_typed(schema=GraspConfig, data=config_yaml)
+    return load_config(GraspConfig, text=config_yaml)
 
 
 def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> GraspOutcome:
@@ -719,7 +714,7 @@ def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> Gra
     runner = _RUNNERS.get(key)
     if runner is None:
         try:
-            from haptic_drake.grasp import GraspRunner  # type: ignore[attr-defined]
+            from haptic_drake.grasp import GraspRunner
 
             config = None if config_yaml is None else _load_grasp_config(config_yaml)
             grasp_runner = GraspRunner(object_id, config)
@@ -727,22 +722,18 @@ def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> Gra
             raise GraspSetupError(
                 f"cannot build the grasp scene for {object_id}: {type(e).__name__}: {e}"
             ) from e
-        runner = grasp_runner.run
-        if "full_cycle" in inspect.signature(runner).parameters:
-            # Every grasp restarts from the default state, and contacts are read before
-            # the release: skipping release and retreat changes no number, and saves time.
-            runner = functools.partial(runner, full_cycle=False)
+        # Every grasp restarts from the default state and the contacts are read before
+        # the release: skipping release and retreat changes no number and saves time.
+        runner = functools.partial(grasp_runner.run, full_cycle=False)
         _RUNNERS[key] = runner
     return runner(pose)
 
 
 def default_config_yaml() -> str:
     """YAML of the physics grasp's default config (what a sweep without --config records)."""
-    from pydrake.common.yaml import yaml_dump_typed
+    from haptic_drake.config import GraspConfig, dump_config
 
-    from haptic_drake.grasp import default_grasp_config  # type: ignore[attr-defined]
-
-    return yaml_dump_typed(default_grasp_config())
+    return dump_config(GraspConfig())
 
 
 @functools.lru_cache(maxsize=16)

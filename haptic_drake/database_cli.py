@@ -147,24 +147,15 @@ def _error(message: str) -> None:
 
 def _load_config_yaml(path: Path) -> str:
     """Validate the file against GraspConfig and return its canonical YAML."""
-    try:
-        try:
-            from haptic_drake.config import GraspConfig  # type: ignore[attr-defined]
-        except ImportError:
-            from haptic_drake.grasp import GraspConfig  # type: ignore[attr-defined]
-    except ImportError as e:
-        raise ValueError(
-            f"--config needs haptic_drake's GraspConfig, which is not available: {e}"
-        ) from e
-    from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+    from haptic_drake.config import GraspConfig, dump_config, load_config
 
     if not path.is_file():
         raise ValueError(f"--config: no such file {path}")
     try:
-        config = yaml_load_typed(schema=GraspConfig, filename=str(path))
+        config = load_config(GraspConfig, path=path)
     except Exception as e:  # pydrake raises RuntimeError or its own errors for bad YAML
         raise ValueError(f"--config {path}: not a valid GraspConfig: {e}") from e
-    return yaml_dump_typed(config)
+    return dump_config(config)
 
 
 def _import_function(spec: str) -> Any:

@@ -90,3 +90,14 @@ def test_console_script_help():
     for verb in ("grasp", "models"):
         sub = subprocess.run(cmd + [verb, "--help"], capture_output=True, text=True, check=True)
         assert "usage" in sub.stdout
+
+
+def test_example_runs(tmp_path, capsys):
+    import runpy
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "grasp_ring.py"
+    module = runpy.run_path(str(example))
+    dot = tmp_path / "diagram.dot"
+    assert module["main"](["--object", "tuna_can", "--yaws", "0,180", "--graphviz", str(dot)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("F1-F2") == 2 and "contact_extractor" in dot.read_text()

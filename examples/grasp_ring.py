@@ -1,0 +1,55 @@
+"""Grasp one object at a few hand yaws around it and print what each finger feels.
+
+The example builds the grasp diagram once (plant + hand driver + cycle sequencer +
+contact extractor) and runs one full grasp cycle per yaw from the same initial state.
+
+    python examples/grasp_ring.py --object mug --yaws 0,90,180,270
+    python examples/grasp_ring.py --object baseball --meshcat      # watch it live
+    python examples/grasp_ring.py --graphviz diagram.dot           # dump the diagram
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from haptic_drake.contact_types import FINGER_NAMES, GraspPose
+from haptic_drake.grasp import GraspRunner
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--object", default="mug", help="YCB id or alias (default: mug)")
+    parser.add_argument("--yaws", default="0,90,180,270", help="hand yaws in degrees")
+    parser.add_argument("--meshcat", action="store_true", help="show the grasps in Meshcat")
+    parser.add_argument("--graphviz", type=Path, default=None, help="write the diagram as Graphviz")
+    args = parser.parse_args(argv)
+
+    meshcat = None
+    if args.meshcat:
+        from pydrake.geometry import StartMeshcat
+
+        meshcat = StartMeshcat()
+    runner = GraspRunner(args.object, meshcat=meshcat)
+    if args.graphviz is not None:
+        args.graphviz.write_text(runner.parts.diagram.GetGraphvizString())
+    print(f"{runner.object_id}: distances between contacts (mm) and normal angles (deg)")
+    for yaw in (float(y) for y in args.yaws.split(",")):
+        outcome = runner.run(GraspPose(yaw_deg=yaw))
+        c = outcome.contacts
+        if not c.valid.all():
+            print(f"  yaw {yaw:6.1f}: {outcome.status} ({outcome.reason})")
+            continue
+        pairs = [(0, 1), (0, 2), (1, 2)]
+        dist = [1000 * np.linalg.norm(c.position[j] - c.position[i]) for i, j in pairs]
+        angle = [np.degrees(np.arccos(np.clip(c.normal[i] @ c.normal[j], -1, 1))) for i, j in pairs]
+        names = [f"{FINGER_NAMES[i]}-{FINGER_NAMES[j]}" for i, j in pairs]
+        print(f"  yaw {yaw:6.1f}: " + "  ".join(
+            f"{n} {d:6.1f} mm {a:6.1f} deg" for n, d, a in zip(names, dist, angle)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

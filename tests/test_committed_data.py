@@ -1,0 +1,64 @@
+"""The committed default databases: made with the installed models and default config,
+complete, >= 95 % three-finger grasps per object, and reproducible by the physics."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from haptic_drake.cli import main
+from haptic_drake.config import GraspConfig, dump_config
+from haptic_drake.database import drake_grasp, load
+from haptic_drake.objects import OBJECTS
+from haptic_drake.poses import parse_pose_set
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+DATABASES = {"grasps_ring360.npz": ("ring:360", 360), "grasps_heldout100.npz": ("heldout:100:0", 100)}
+
+
+@pytest.fixture(scope="module", params=sorted(DATABASES))
+def committed(request):
+    name = request.param
+    path = DATA / name
+    if not path.exists():
+        pytest.fail(f"{path} is missing; regenerate it (see docs/database.md)")
+    # check=True: the model files must be the installed ones; the config the default one.
+    return name, load(path, expect_config_yaml=dump_config(GraspConfig()))
+
+
+def test_committed_database_is_complete_and_good(committed):
+    name, db = committed
+    spec, per_object = DATABASES[name]
+    assert db.pose_set_spec == spec
+    assert list(db.objects) == [o.ycb_id for o in OBJECTS]
+    info = db.info()
+    for entry in info["objects"]:
+        assert entry["grasps"] == per_object
+        assert entry["all_valid_fraction"] >= 0.95, entry
+        assert entry["failures"] == 0, entry
+    ok = db.status == "ok"
+    np.testing.assert_allclose(np.linalg.norm(db.normal[ok], axis=2), 1.0, atol=1e-9)
+
+
+def test_db_info_cli_on_committed_database(committed, capsys):
+    name, _ = committed
+    assert main(["db", "info", str(DATA / name), "--json", "--strict"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["grasps"] == 5 * DATABASES[name][1]
+
+
+@pytest.mark.parametrize("row", [0, 361, 1000, 1799])
+def test_ring_rows_regenerate_bit_for_bit(row):
+    """Re-running a grasp of the committed ring gives the same numbers."""
+    db = load(DATA / "grasps_ring360.npz")
+    object_id = db.objects[db.object_index[row]]
+    pose = parse_pose_set("ring:360").poses[db.pose_index[row]]
+    assert pose == db.pose(row)
+    outcome = drake_grasp(object_id, pose, dump_config(GraspConfig()))
+    np.testing.assert_array_equal(outcome.contacts.position, db.position[row])
+    np.testing.assert_array_equal(outcome.contacts.normal, db.normal[row])
+    np.testing.assert_array_equal(outcome.contacts.force, db.force[row])
+    np.testing.assert_array_equal(outcome.X_PO, db.X_PO[row])
