@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from haptic_drake import __version__
 
@@ -23,8 +23,8 @@ def _load_grasp_config(path: Path | None):
 
 
 def _cmd_grasp(args: argparse.Namespace) -> int:
-    from haptic_drake.grasp import GraspRunner, validate_yaw
     from haptic_drake.contact_types import GraspPose
+    from haptic_drake.grasp import GraspRunner, validate_yaw
     from haptic_drake.objects import resolve_object
 
     info = resolve_object(args.object)

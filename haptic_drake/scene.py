@@ -129,6 +129,17 @@ def _parse_model(parser: Parser, url: str) -> list[ModelInstanceIndex]:
         raise ModelFileError(f"malformed model file {path}: {err}") from None
 
 
+def add_barrett_hand(plant: MultibodyPlant, weld_palm_to_world: bool = False) -> ModelInstanceIndex:
+    """Add the BH8-280 to any (unfinalized) plant; optionally weld its palm to the world
+    at the world origin. The way to put the hand in your own diagram."""
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    (hand,) = _parse_model(parser, barrett.HAND_URL)
+    if weld_palm_to_world:
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    return hand
+
+
 def add_grasp_scene(
     builder: DiagramBuilder, object_name: str, config: SceneConfig | None = None
 ) -> GraspScene:
@@ -140,9 +151,9 @@ def add_grasp_scene(
     approach = config.approaches[info.ycb_id]
     palm_pose_at_start(approach)  # validates the direction before building anything
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
+    hand = add_barrett_hand(plant)
     parser = Parser(plant)
     models.add_package(parser.package_map())
-    (hand,) = _parse_model(parser, barrett.HAND_URL)
     (obj,) = _parse_model(parser, info.model_url)
 
     _add_table(plant, config)

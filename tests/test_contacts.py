@@ -7,15 +7,14 @@ import numpy as np
 import pytest
 from pydrake.geometry import AddRigidHydroelasticProperties, Box, ProximityProperties
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from haptic_drake import barrett, models
 from haptic_drake.config import ContactConfig, SceneConfig
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.contacts import ContactExtractor, reduce_patches
+from haptic_drake.scene import add_barrett_hand
 
 
 def test_reduce_keeps_strongest_patch_per_finger_and_drops_grazing():
@@ -51,10 +50,7 @@ def tiny_scene():
     config = SceneConfig().plant
     config.use_sampled_output_ports = False
     plant, _ = AddMultibodyPlant(config, builder)
-    parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    hand = add_barrett_hand(plant, weld_palm_to_world=True)
     plant.set_gravity_enabled(hand, False)
     box = plant.AddRigidBody("probe", plant.AddModelInstance("probe"), SpatialInertia(0.05, np.zeros(3), UnitInertia.SolidBox(0.03, 0.03, 0.02)))
     plant.RegisterCollisionGeometry(box, RigidTransform(), Box(0.03, 0.03, 0.02), "probe", _rigid_props())
@@ -93,9 +89,7 @@ def test_contacts_with_anything_but_the_object_are_ignored(tiny_scene):
 def test_extractor_rejects_body_without_geometry():
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(SceneConfig().plant, builder)
-    parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    hand = add_barrett_hand(plant)
     ghost = plant.AddRigidBody("ghost", plant.AddModelInstance("ghost"), SpatialInertia(0.1, np.zeros(3), UnitInertia.SolidSphere(0.01)))
     plant.Finalize()
     with pytest.raises(ValueError, match="ghost"):

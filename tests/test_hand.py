@@ -8,23 +8,20 @@ import numpy as np
 import pytest
 from pydrake.geometry import AddRigidHydroelasticProperties, Box, ProximityProperties
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from haptic_drake import barrett, models
+from haptic_drake import barrett
 from haptic_drake.config import DEFAULT_TIME_STEP, HandConfig, SceneConfig
 from haptic_drake.hand import BarrettHandDriver, finger_targets, update_clutch
+from haptic_drake.scene import add_barrett_hand
 
 
 def _hand_plant(time_step: float = 0.0) -> tuple[MultibodyPlant, object]:
     plant = MultibodyPlant(time_step)
-    parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    hand = add_barrett_hand(plant, weld_palm_to_world=True)
     plant.Finalize()
     return plant, hand
 
@@ -77,9 +74,7 @@ def test_forward_kinematics_matches_fact_sheet():
 def test_hand_contact_geometry_is_compliant_and_self_filtered():
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(SceneConfig().plant, builder)
-    parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
+    hand = add_barrett_hand(plant)
     plant.Finalize()
     inspector = scene_graph.model_inspector()
     geometries = [g for b in plant.GetBodyIndices(hand)
@@ -111,10 +106,7 @@ def _closing_hand(obstacle: bool, duration: float = 0.8):
     F3's path. Returns logged (time, q) samples and the final breakaway flags."""
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(SceneConfig().plant, builder)
-    parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (hand,) = parser.AddModels(url=barrett.HAND_URL)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.PALM, hand))
+    hand = add_barrett_hand(plant, weld_palm_to_world=True)
     if obstacle:
         props = ProximityProperties()
         AddRigidHydroelasticProperties(0.01, props)
