@@ -119,7 +119,9 @@ class GraspCycleConfig:
     close_time: float = 0.75
     """Time from the start of closing to the start of the hold."""
     hold_time: float = 0.125
-    release_time: float = 0.125
+    release_time: float = 0.25
+    """Opening time before the retreat: 0.25 s (0.6 rad of motor) frees even the light
+    foam brick wedged diagonally between F1 and F2; 0.125 s let the hand carry it off."""
     retreat_time: float = 0.125
     grip_closed_deg: float = 140.0
     """Motor target when closing, in proximal-joint degrees (140 = fully closed)."""

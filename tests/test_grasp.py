@@ -95,12 +95,18 @@ def test_grasp_is_deterministic():
     np.testing.assert_array_equal(a.X_PO, b.X_PO)
 
 
-def test_full_cycle_releases_and_retreats():
-    r = runner("061_foam_brick")
-    r.run(GraspPose(yaw_deg=10.0), full_cycle=True)
+@pytest.mark.parametrize("obj, yaw", [("061_foam_brick", 45.0), ("025_mug", 10.0)])
+def test_full_cycle_releases_and_retreats(obj, yaw):
+    r = runner(obj)
+    r.run(GraspPose(yaw_deg=yaw), full_cycle=True)
     contacts, _ = r.read_contacts()
-    assert contacts.num_valid == 0  # released and retreated: nothing touches any more
+    assert contacts.num_valid == 0  # released and retreated: no finger touches any more
     assert r.simulator.get_context().get_time() == pytest.approx(r.config.cycle.duration)
+    # The object is back down, not carried off by the hand.
+    plant = r.parts.scene.plant
+    X_WO = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(r.simulator.get_context()),
+                                     r.parts.scene.object_body)
+    assert X_WO.translation()[2] < 0.01
 
 
 def test_moved_object_is_still_grasped_and_its_pose_recorded():
