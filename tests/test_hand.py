@@ -155,3 +155,20 @@ def test_driver_period_is_multiple_of_plant_step():
     config = SceneConfig()
     ratio = config.hand.period / config.plant.time_step
     assert ratio == pytest.approx(round(ratio)) and DEFAULT_TIME_STEP == config.plant.time_step
+
+
+def test_committed_hand_model_is_what_the_generator_writes(tmp_path):
+    from haptic_drake.models import models_dir
+
+    written = barrett.write_hand_model(tmp_path)
+    assert [p.name for p in written] == [barrett.HAND_FILE]
+    assert written[0].read_bytes() == (models_dir() / "barrett" / barrett.HAND_FILE).read_bytes()
+
+
+def test_stalled_motor_stops_where_the_distal_servo_saturates():
+    from haptic_drake.hand import stall_motor_angle
+
+    theta_b = np.array([1.0, 1.0, 1.0])
+    stall = stall_motor_angle(np.array([0.3, 0.8, 0.0]), theta_b, 0.2)
+    # Distal target m*4/3 - theta_b leads the link by the stall error, or sits at its limit.
+    np.testing.assert_allclose(stall * 4 / 3 - theta_b, [0.5, barrett.DISTAL_LIMIT, 0.2])
