@@ -137,15 +137,7 @@ _METADATA_KEYS = (
     "package_version",
     "git_revision",
 )
-_RESUME_KEYS = (
-    "format_version",
-    "objects",
-    "pose_set",
-    "config_yaml",
-    "grasp_function",
-    "drake_version",
-    "model_hashes",
-)
+_RESUME_KEYS = tuple(k for k in _METADATA_KEYS if k not in ("format", "package_version", "git_revision"))
 """Metadata that must agree between saved chunks and a resumed sweep (the package version
 and git revision may move on: they do not change the numbers)."""
 
