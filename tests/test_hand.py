@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydrake.geometry import AddRigidHydroelasticProperties, Box, ProximityProperties
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
@@ -172,3 +174,17 @@ def test_stalled_motor_stops_where_the_distal_servo_saturates():
     stall = stall_motor_angle(np.array([0.3, 0.8, 0.0]), theta_b, 0.2)
     # Distal target m*4/3 - theta_b leads the link by the stall error, or sits at its limit.
     np.testing.assert_allclose(stall * 4 / 3 - theta_b, [0.5, barrett.DISTAL_LIMIT, 0.2])
+
+
+angles = st.floats(min_value=-1.0, max_value=4.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(motor=st.lists(angles, min_size=3, max_size=3), theta_b=st.lists(angles, min_size=3, max_size=3),
+       blocked=st.lists(st.booleans(), min_size=3, max_size=3))
+def test_torque_switch_targets_always_within_joint_limits(motor, theta_b, blocked):
+    prox, dist = finger_targets(np.array(motor), np.array(blocked), np.array(theta_b))
+    assert np.all((0 <= prox) & (prox <= barrett.PROXIMAL_LIMIT))
+    assert np.all((0 <= dist) & (dist <= barrett.DISTAL_LIMIT))
+    free = ~np.array(blocked) & (np.array(motor) >= 0) & (np.array(motor) <= barrett.PROXIMAL_LIMIT)
+    np.testing.assert_allclose(dist[free], np.minimum(prox[free] / 3, barrett.DISTAL_LIMIT))
