@@ -62,3 +62,25 @@ def test_ring_rows_regenerate_bit_for_bit(row):
     np.testing.assert_array_equal(outcome.contacts.normal, db.normal[row])
     np.testing.assert_array_equal(outcome.contacts.force, db.force[row])
     np.testing.assert_array_equal(outcome.X_PO, db.X_PO[row])
+
+
+def test_physics_sweep_on_a_dask_cluster_reproduces_the_committed_ring(tmp_path):
+    """Real Drake grasps on a real local Dask cluster (2 worker processes) give the same
+    rows as the committed ring database."""
+    import distributed
+
+    from haptic_drake.database import collect
+
+    with (
+        distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                 dashboard_address=":0") as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        swept = collect(["061_foam_brick"], "ring:4", tmp_path / "dask.npz",
+                        executor=client.get_executor(), chunk_size=2, progress=False)
+    committed = load(DATA / "grasps_ring360.npz")
+    rows = committed.rows_of("061_foam_brick")[[0, 90, 180, 270]]
+    np.testing.assert_array_equal(swept.yaw_deg, committed.yaw_deg[rows])
+    np.testing.assert_array_equal(swept.position, committed.position[rows])
+    np.testing.assert_array_equal(swept.normal, committed.normal[rows])
+    assert list(swept.status) == ["ok"] * 4

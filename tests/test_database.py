@@ -336,7 +336,7 @@ def test_setup_error_stops_the_sweep(tmp_path):
 
 
 def test_dask_cluster_sweep_equals_local(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a test dependency: a missing one must fail, not skip
     local = collect(
         OBJECTS,
         POSES,
