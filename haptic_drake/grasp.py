@@ -31,29 +31,38 @@ from haptic_drake.hand import GRIP_SIZE, BarrettHandDriver
 from haptic_drake.scene import GraspScene, add_grasp_scene, object_pose
 
 
-def smoothstep(s: np.ndarray | float) -> tuple[float, float]:
+def smoothstep(s: float) -> tuple[float, float]:
     """(value, d value / d s) of the cubic smoothstep on [0, 1]."""
     s = min(max(float(s), 0.0), 1.0)
     return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
 
 
-def cycle_setpoints(
+def grip_setpoint(tau: float, cycle: GraspCycleConfig, approach: ApproachConfig) -> np.ndarray:
+    """Grip command (4) at cycle time ``tau``: closed from close_start to the read."""
+    closing = cycle.close_start <= tau < cycle.read_time
+    motor = math.radians(cycle.grip_closed_deg) if closing else 0.0
+    return np.array([motor, motor, motor, math.radians(approach.spread_deg)])
+
+
+def wrist_setpoint(
     tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Grip command (4) and wrist desired state (yaw, approach, their rates) at cycle
-    time ``tau``: a pure function of the schedule."""
-    t_close, t_read = cycle.close_start, cycle.read_time
-    t_retreat = t_read + cycle.release_time
+) -> np.ndarray:
+    """Wrist desired state (yaw, approach, their rates) at cycle time ``tau``."""
+    t_retreat = cycle.read_time + cycle.release_time
     if tau < t_retreat:
         s, ds = smoothstep(tau / cycle.approach_time)
         slide, rate = approach.standoff * s, approach.standoff * ds / cycle.approach_time
     else:
         s, ds = smoothstep((tau - t_retreat) / cycle.retreat_time)
         slide, rate = approach.standoff * (1.0 - s), -approach.standoff * ds / cycle.retreat_time
-    closing = t_close <= tau < t_read
-    motor = math.radians(cycle.grip_closed_deg) if closing else 0.0
-    grip = np.array([motor, motor, motor, math.radians(approach.spread_deg)])
-    return grip, np.array([yaw, slide, 0.0, rate])
+    return np.array([yaw, slide, 0.0, rate])
+
+
+def cycle_setpoints(
+    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Grip command and wrist desired state at cycle time ``tau``: the whole schedule."""
+    return grip_setpoint(tau, cycle, approach), wrist_setpoint(tau, cycle, approach, yaw)
 
 
 class GraspSequencer(LeafSystem):
@@ -79,15 +88,15 @@ class GraspSequencer(LeafSystem):
     def start_cycle(self, context: Context, start_time: float, yaw: float) -> None:
         context.SetDiscreteState(self._state, np.array([start_time, yaw]))
 
-    def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        start, yaw = context.get_discrete_state(self._state).get_value()
-        return cycle_setpoints(context.get_time() - start, self._cycle, self._approach, yaw)
-
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self._setpoints(context)[0])
+        start, _ = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(grip_setpoint(context.get_time() - start, self._cycle, self._approach))
 
     def _calc_wrist(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self._setpoints(context)[1])
+        start, yaw = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(
+            wrist_setpoint(context.get_time() - start, self._cycle, self._approach, yaw)
+        )
 
 
 @dataclass(frozen=True)
