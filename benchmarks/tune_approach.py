@@ -33,11 +33,16 @@ def main() -> None:
     parser.add_argument("--palm-offset", type=float, default=None, help="palm offset toward F3 (m)")
     parser.add_argument("--config", default=None, help="GraspConfig YAML file to start from")
     parser.add_argument("--yaw-step", type=float, default=30.0)
+    parser.add_argument("--yaw-range", default="0,360",
+                        help="START,STOP yaws (deg, STOP excluded): e.g. 30,61 for the diagonal "
+                        "yaws of a box, which repeat every 90 deg")
     parser.add_argument("--spread-deg", type=float, default=None)
     args = parser.parse_args()
-    yaws = np.arange(0.0, 360.0, args.yaw_step)
-    print("| object | height (m) | spread (deg) | all 3 fingers | object moved, mean / max (mm) | wall s per grasp |")
-    print("|---|---|---|---|---|---|")
+    yaw_start, yaw_stop = (float(v) for v in args.yaw_range.split(","))
+    yaws = np.arange(yaw_start, yaw_stop, args.yaw_step)
+    print("| object | height (m) | spread (deg) | palm offset (m) | all 3 fingers | yaws missing a finger "
+          "| object moved, mean / max (mm) | wall s per grasp |")
+    print("|---|---|---|---|---|---|---|---|")
     for info in resolve_objects(args.objects):
         start = load_config(GraspConfig, path=args.config) if args.config else GraspConfig()
         base = start.scene.approaches.get(info.ycb_id, ApproachConfig())
@@ -58,16 +63,19 @@ def main() -> None:
             config = dataclasses.replace(
                 config, scene=dataclasses.replace(config.scene, approaches=approaches))
             runner = GraspRunner(info.ycb_id, config)
-            ok, moved, walls = 0, [], []
+            ok, missed, moved, walls = 0, [], [], []
             for yaw in yaws:
                 outcome = runner.run(GraspPose(float(yaw)), full_cycle=False)
                 walls.append(runner.last_wall_time)
                 ok += outcome.status == "ok"
+                if outcome.status != "ok":
+                    missed.append(f"{yaw:g}")
                 X_WO = runner.parts.scene.plant.EvalBodyPoseInWorld(
                     runner.parts.scene.plant.GetMyContextFromRoot(runner.simulator.get_context()),
                     runner.parts.scene.object_body)
                 moved.append(1000 * np.linalg.norm(X_WO.translation()))
-            print(f"| {info.ycb_id} | {height:.3f} | {approach.spread_deg:g} | {ok}/{len(yaws)} | "
+            print(f"| {info.ycb_id} | {height:.3f} | {approach.spread_deg:g} | {approach.palm_offset:g} "
+                  f"| {ok}/{len(yaws)} | {' '.join(missed) or '-'} | "
                   f"{np.mean(moved):.1f} / {np.max(moved):.1f} | {np.median(walls):.2f} |", flush=True)
 
 

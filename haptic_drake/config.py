@@ -138,7 +138,7 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
         "055_baseball": ApproachConfig(height=0.135),
         "061_foam_brick": ApproachConfig(height=0.125),
         # The fifteen more of ycb20 (benchmarks/tune_approach.py, docs/grasp_tuning.md):
-        # three fingers at 12 of 12 yaws each.
+        # three fingers at 12 of 12 yaws each, the two boxes below at 72 of 72.
         "058_golf_ball": ApproachConfig(height=0.12),
         "057_racquetball": ApproachConfig(height=0.125),
         "056_tennis_ball": ApproachConfig(height=0.125),
@@ -146,11 +146,12 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
         "017_orange": ApproachConfig(height=0.125),
         "005_tomato_soup_can": ApproachConfig(height=0.146),
         "002_master_chef_can": ApproachConfig(height=0.184),
-        "010_potted_meat_can": ApproachConfig(height=0.123),
+        # Spread: at spread 0, F1 or F2 passed beside a box edge at diagonal yaws.
+        "010_potted_meat_can": ApproachConfig(height=0.123, spread_deg=30.0),
         "009_gelatin_box": ApproachConfig(height=0.12),
         "008_pudding_box": ApproachConfig(height=0.125),
         # Lying flat (38 mm tall; see the catalogue for why not upright).
-        "004_sugar_box": ApproachConfig(height=0.12),
+        "004_sugar_box": ApproachConfig(height=0.12, spread_deg=15.0),
         "077_rubiks_cube": ApproachConfig(height=0.125),
         "036_wood_block": ApproachConfig(height=0.235),
         "065-a_cups": ApproachConfig(height=0.125),
