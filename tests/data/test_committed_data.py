@@ -16,7 +16,13 @@ from haptic_drake.data.poses import parse_pose_set
 from haptic_drake.data.sweep import default_config_yaml
 
 DATA = Path(__file__).resolve().parents[2] / "data"
-DATABASES = {"grasps_ring360.npz": ("ring:360", 360), "grasps_heldout100.npz": ("heldout:100:0", 100)}
+# name: (pose set, grasps per object, object set)
+DATABASES = {
+    "grasps_ring360.npz": ("ring:360", 360, "paper5"),
+    "grasps_heldout100.npz": ("heldout:100:0", 100, "paper5"),
+    "grasps_ycb20_ring360.npz": ("ring:360", 360, "ycb20"),
+    "grasps_ycb20_heldout30.npz": ("heldout:30:0", 30, "ycb20"),
+}
 
 
 @pytest.fixture(scope="module", params=sorted(DATABASES))
@@ -33,9 +39,9 @@ def committed(request):
 
 def test_committed_database_is_complete_and_good(committed):
     name, db = committed
-    spec, per_object = DATABASES[name]
+    spec, per_object, set_name = DATABASES[name]
     assert db.pose_set_spec == spec
-    assert list(db.objects) == [o.ycb_id for o in object_set("paper5")]
+    assert list(db.objects) == [o.ycb_id for o in object_set(set_name)]
     info = db.info()
     for entry in info["objects"]:
         assert entry["grasps"] == per_object
@@ -49,7 +55,8 @@ def test_db_info_cli_on_committed_database(committed, capsys):
     name, _ = committed
     assert main(["db", "info", str(DATA / name), "--json", "--strict"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["grasps"] == 5 * DATABASES[name][1]
+    _, per_object, set_name = DATABASES[name]
+    assert out["grasps"] == len(object_set(set_name)) * per_object
 
 
 # The committed data was made on another CPU: floating-point results of the same code may
@@ -67,12 +74,18 @@ def assert_rows_match(actual_position, actual_normal, actual_force, db, rows):
     np.testing.assert_allclose(actual_force, db.force[rows], rtol=FORCE_RTOL, atol=1e-12)
 
 
-@pytest.mark.parametrize("row", [0, 361, 1000, 1799])
-def test_ring_rows_regenerate_within_tolerance(row):
-    """Re-running a grasp of the committed ring gives the same numbers (any CPU)."""
-    db = load(DATA / "grasps_ring360.npz")
+# paper5: one row per object; ycb20: a soft ball, a can, the two boxes with a spread
+# approach (potted meat can, sugar box) at diagonal yaws, and the largest cup.
+@pytest.mark.parametrize(
+    "name, row",
+    [("grasps_ring360.npz", r) for r in (0, 361, 1000, 1799)]
+    + [("grasps_ycb20_ring360.npz", r) for r in (2530, 3700, 4365, 5445, 7199)],
+)
+def test_ring_rows_regenerate_within_tolerance(name, row):
+    """Re-running a grasp of a committed ring gives the same numbers (any CPU)."""
+    db = load(DATA / name)
     object_id = db.objects[db.object_index[row]]
-    pose = parse_pose_set("ring:360").poses[db.pose_index[row]]
+    pose = parse_pose_set(db.pose_set_spec).poses[db.pose_index[row]]
     assert pose == db.pose(row)
     outcome = drake_grasp(object_id, pose, db.metadata["config_yaml"])
     c = outcome.contacts

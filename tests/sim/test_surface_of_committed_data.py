@@ -9,17 +9,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from haptic_drake.catalog import object_set
 from haptic_drake.data import load
 from tests.support.surface import (
-    MAX_JOINT_FRACTION,
     SurfaceReport,
     assert_on_surface,
     check_contacts,
+    joint_allowance,
     to_object_frame,
 )
 
 DATA = Path(__file__).resolve().parents[2] / "data"
-DATABASES = ["grasps_ring360.npz", "grasps_heldout100.npz"]
+DATABASES = {
+    "grasps_ring360.npz": "paper5",
+    "grasps_heldout100.npz": "paper5",
+    "grasps_ycb20_ring360.npz": "ycb20",
+    "grasps_ycb20_heldout30.npz": "ycb20",
+}
+HELDOUT = "grasps_heldout100.npz"
 
 
 @functools.lru_cache(maxsize=None)
@@ -42,22 +49,22 @@ def _report(name: str, obj: str) -> SurfaceReport:
     return report
 
 
-@pytest.mark.parametrize("name", DATABASES)
+@pytest.mark.parametrize("name", sorted(DATABASES))
 def test_every_committed_contact_is_on_the_surface_with_an_outward_normal(name):
-    assert len(_ok_rows(name)) == 5
+    assert list(_ok_rows(name)) == [o.ycb_id for o in object_set(DATABASES[name])]
     for obj in _ok_rows(name):
         _report(name, obj)
 
 
 def test_the_check_catches_flipped_normals():
-    position, normal, valid, X_PO = _ok_rows(DATABASES[1])["061_foam_brick"]
+    position, normal, valid, X_PO = _ok_rows(HELDOUT)["061_foam_brick"]
     report = check_contacts("061_foam_brick", position, -normal, valid, X_PO)
     assert report.failures().size == report.distance.size
 
 
 @pytest.mark.parametrize("obj", ["007_tuna_fish_can", "024_bowl", "055_baseball"])
 def test_the_check_catches_a_frame_off_by_3_mm(obj):
-    position, normal, valid, X_PO = _ok_rows(DATABASES[1])[obj]
+    position, normal, valid, X_PO = _ok_rows(HELDOUT)[obj]
     shifted = X_PO.copy()
     shifted[:, :3, 3] += [0.0, 0.003, 0.0]  # the object 3 mm off along the palm's y
     report = check_contacts(obj, position, normal, valid, shifted)
@@ -72,7 +79,7 @@ def test_the_check_catches_a_frame_off_by_3_mm(obj):
 # their normals brings them toward the rim's underside (the frame test covers the bowl).
 @pytest.mark.parametrize("obj", ["007_tuna_fish_can", "025_mug", "055_baseball"])
 def test_the_check_catches_contacts_3_mm_out_of_the_surface(obj):
-    position, normal, valid, X_PO = _ok_rows(DATABASES[1])[obj]
+    position, normal, valid, X_PO = _ok_rows(HELDOUT)[obj]
     report = check_contacts(obj, position + 0.003 * normal, normal, valid, X_PO)
     caught = np.isin(np.arange(report.distance.size), report.failures())
     # All but the mug's handle joints, where the allowance is larger.
@@ -80,7 +87,7 @@ def test_the_check_catches_contacts_3_mm_out_of_the_surface(obj):
 
 
 def test_the_check_catches_normals_turned_on_flat_faces():
-    position, normal, valid, X_PO = _ok_rows(DATABASES[1])["007_tuna_fish_can"]
+    position, normal, valid, X_PO = _ok_rows(HELDOUT)["007_tuna_fish_can"]
     # Turn every normal by 45 deg about the palm x axis.
     c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
     R = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
@@ -92,7 +99,7 @@ def test_handle_joint_allowance_is_used_rarely_and_only_beside_the_handle():
     for name in DATABASES:
         for obj in _ok_rows(name):
             report = _report(name, obj)
-            assert report.off_at_joint.mean() <= MAX_JOINT_FRACTION
+            assert report.off_at_joint.sum() <= joint_allowance(report.distance.size)
             if obj == "025_mug":
                 assert report.off_at_joint.any()  # the case the allowance is for exists
                 p_O, _ = to_object_frame(_ok_rows(name)[obj][3], *_ok_rows(name)[obj][:2])
