@@ -112,3 +112,15 @@ def test_physics_sweep_on_a_dask_cluster_reproduces_the_committed_ring(tmp_path)
     np.testing.assert_array_equal(swept.yaw_deg, committed.yaw_deg[rows])
     assert_rows_match(swept.position, swept.normal, swept.force, committed, rows)
     assert list(swept.status) == ["ok"] * 4
+
+
+def test_the_paper_five_in_the_ycb20_ring_are_the_paper5_ring():
+    """A sweep grasps each object from its own model and approach only, so the two
+    committed rings (made by separate sweeps on one machine) agree bit for bit on the
+    objects they share."""
+    paper5, ycb20 = load(DATA / "grasps_ring360.npz"), load(DATA / "grasps_ycb20_ring360.npz")
+    for obj in paper5.objects:
+        a, b = paper5.rows_of(obj), ycb20.rows_of(obj)
+        for field in ("yaw_deg", "position", "normal", "force", "valid", "status", "X_PO"):
+            np.testing.assert_array_equal(getattr(paper5, field)[a], getattr(ycb20, field)[b],
+                                          err_msg=f"{obj}: {field}")
