@@ -23,6 +23,17 @@ from haptic_drake.contact_types import GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
 
+def _yaw_range(text: str) -> tuple[float, float]:
+    """``START,STOP`` in degrees, START < STOP."""
+    try:
+        start, stop = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START,STOP in degrees, got {text!r}") from None
+    if not start < stop:
+        raise argparse.ArgumentTypeError(f"START must be below STOP, got {text!r}")
+    return start, stop
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--objects", default="paper5", help=OBJECT_SET_HELP)
@@ -33,12 +44,12 @@ def main() -> None:
     parser.add_argument("--palm-offset", type=float, default=None, help="palm offset toward F3 (m)")
     parser.add_argument("--config", default=None, help="GraspConfig YAML file to start from")
     parser.add_argument("--yaw-step", type=float, default=30.0)
-    parser.add_argument("--yaw-range", default="0,360",
+    parser.add_argument("--yaw-range", default=(0.0, 360.0), type=_yaw_range,
                         help="START,STOP yaws (deg, STOP excluded): e.g. 30,61 for the diagonal "
                         "yaws of a box, which repeat every 90 deg")
     parser.add_argument("--spread-deg", type=float, default=None)
     args = parser.parse_args()
-    yaw_start, yaw_stop = (float(v) for v in args.yaw_range.split(","))
+    yaw_start, yaw_stop = args.yaw_range
     yaws = np.arange(yaw_start, yaw_stop, args.yaw_step)
     print("| object | height (m) | spread (deg) | palm offset (m) | all 3 fingers | yaws missing a finger "
           "| object moved, mean / max (mm) | wall s per grasp |")

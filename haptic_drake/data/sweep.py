@@ -123,7 +123,8 @@ def physics_config_yaml(config: Any, objects: Sequence[str] | None) -> str:
     from haptic_drake.config import dump_config
 
     if objects is not None:
-        keep = {k: v for k, v in config.scene.approaches.items() if k in set(objects)}
+        wanted = set(objects)
+        keep = {k: v for k, v in config.scene.approaches.items() if k in wanted}
         config = replace(config, scene=replace(config.scene, approaches=keep))
     return dump_config(config)
 

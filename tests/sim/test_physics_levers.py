@@ -1,7 +1,8 @@
-"""The speed-up options of issue 10 (off by default): a rigid table with compliant feet
-under rigid objects, resolution-hint overrides, an earlier read. Each must keep the
-physics right: objects at rest stay at rest, and grasps still touch with three fingers on
-the object's surface, converged when the step is halved."""
+"""The speed-up levers of issue 10, now the defaults (compliant feet under rigid objects,
+a 10 mm hint on compliant objects, the read at 0.6875 s), and the rigid table with feet
+left as an option. Each must keep the physics right: objects at rest stay at rest, and
+grasps still touch with three fingers on the object's surface, converged when the step
+is halved."""
 
 from __future__ import annotations
 
@@ -21,15 +22,11 @@ from tests.support import surface
 
 
 def fast_config(step_scale: float = 1.0, rigid_table: bool = False) -> GraspConfig:
-    """The levers recommended in benchmarks/README.md (feet on the compliant table, a
-    10 mm hint for compliant objects, the read at 0.6875 s), or the rigid table."""
+    """The default config (the levers of benchmarks/README.md are its defaults, checked
+    below), optionally on the rigid table or with the step scaled."""
     config = GraspConfig()
     if rigid_table:
         config.scene.table.hydroelastic_modulus = math.inf
-    config.scene.table.object_feet = FeetConfig()
-    config.scene.object_resolution_hint = 0.01
-    config.cycle.close_time = 0.625
-    config.cycle.hold_time = 0.0625
     config.scene.plant.time_step *= step_scale
     config.scene.hand.period *= step_scale
     return config
