@@ -40,6 +40,7 @@ from haptic_drake.exploration.strategies import PosePredictions, validate_strate
 from haptic_drake.recognition.classifier import PPFClassifier
 from haptic_drake.recognition.config import RecognitionConfig, validate_threshold
 from haptic_drake.recognition.recognizer import Recognizer
+from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
 from haptic_drake.sim.hand import BarrettHandDriver
@@ -149,6 +150,7 @@ class ReplayRunner:
         grasps are spent; ``seed`` fixes the exploration and the recognition noise."""
         if budget < 1:
             raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        seed = validate_seed(seed)
         p = self.parts
         ycb_id = resolve_object(object_name).ycb_id
         root = self.simulator.get_mutable_context()
@@ -165,9 +167,8 @@ class ReplayRunner:
             used = p.classifier.grasps_used(ctx)
             if used > len(log["beliefs"]):
                 log["beliefs"].append(p.classifier.belief(ctx).tolist())
-                row = int(p.source.GetMyContextFromRoot(root_context)
-                          .get_discrete_state(0).get_value()[1])
-                log["rows"].append(row)
+                row = p.source.GetOutputPort("row").Eval(p.source.GetMyContextFromRoot(root_context))
+                log["rows"].append(int(row[0]))
                 if p.classifier.decision(ctx) >= 0 or used >= budget:
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
@@ -338,7 +339,7 @@ def build_physics_loop_diagram(
     )
     lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
     cycler = builder.AddNamedSystem(
-        "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift)
+        "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step())
     )
     extractor = builder.AddNamedSystem(
         "contact_extractor", ContactExtractor(plant, scene.hand, scene.object_body, config.contacts)
@@ -432,6 +433,7 @@ class PhysicsLoopRunner:
         ``progress(grasp, partial result)`` is called after each grasp's update."""
         if budget < 1:
             raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        seed = validate_seed(seed)
         validate_between(between)
         p, scene = self.parts, self.parts.scene
         self._start(seed, between)

@@ -97,7 +97,9 @@ def _check_physics_flags(args: argparse.Namespace) -> None:
 
 def run_identify(args: argparse.Namespace) -> int:
     from haptic_drake.diagrams import identify_from_files
+    from haptic_drake.seeds import validate_seed
 
+    validate_seed(args.seed, "--seed")
     _check_physics_flags(args)
     if args.physics:
         return run_identify_physics(args)

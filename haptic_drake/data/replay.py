@@ -41,7 +41,9 @@ class RecordedGraspSource(LeafSystem):
         grasp_count (1): grasps finished so far.
         object_yaw (1): the object's yaw as the last grasp left it (rad).
         row (1): database row of the last grasp (-1 before the first).
-    State (discrete): [object index, row, grasp count, object yaw].
+    State (discrete): [row, grasp count, object yaw] (a row index and a count: exact in
+        doubles, as they stay far below 2**53).
+    Context parameter (abstract): the index of the replayed object, an int.
     Events: periodic discrete update every ``period`` s at ``offset``: one grasp.
     Parameters: the database; the object to replay is chosen per Context
         (:meth:`set_object`), so one diagram serves every object.
@@ -55,13 +57,14 @@ class RecordedGraspSource(LeafSystem):
             np.radians(db.yaw_deg[r] - db.object_yaw_deg[r]) for r in self._rows
         ]
         self._command = self.DeclareVectorInputPort("grasp_yaw", 1)
-        self._state = self.DeclareDiscreteState(np.array([0.0, -1.0, 0.0, 0.0]))
+        self._state = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0]))  # [row, count, yaw]
+        self._object = self.DeclareAbstractParameter(AbstractValue.Make(0))
         deps = {self.discrete_state_ticket(self._state)}
         self.DeclareAbstractOutputPort(
             "contacts", lambda: AbstractValue.Make(FingerContacts()), self._calc_contacts,
             prerequisites_of_calc=deps,
         )
-        for name, index in (("grasp_count", 2), ("object_yaw", 3), ("row", 1)):
+        for name, index in (("grasp_count", 1), ("object_yaw", 2), ("row", 0)):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, out, i=index: out.SetAtIndex(0, self._value(c, i)),
                 prerequisites_of_calc=deps,
@@ -83,24 +86,31 @@ class RecordedGraspSource(LeafSystem):
         k = self._db.objects.index(ycb_id)
         if self._rows[k].size == 0:
             raise HapticDrakeError(f"the test database has no grasps of {ycb_id}")
-        context.SetDiscreteState(self._state, np.array([k, -1.0, 0.0, 0.0]))
+        self.set_object_index(context, k)
+
+    def set_object_index(self, context: Context, k: int) -> None:
+        """Replay ``database.objects[k]`` in this Context, from its first grasp."""
+        if not 0 <= k < len(self._rows) or self._rows[k].size == 0:
+            raise HapticDrakeError(f"the test database has no grasps of object index {k}")
+        context.get_mutable_abstract_parameter(self._object).set_value(int(k))
+        context.SetDiscreteState(self._state, np.array([-1.0, 0.0, 0.0]))
 
     def _value(self, context: Context, index: int) -> float:
         return float(context.get_discrete_state(self._state).get_value()[index])
 
     def _update(self, context: Context, state: DiscreteValues) -> None:
-        k, _, count, object_yaw = context.get_discrete_state(self._state).get_value()
-        k = int(k)
+        _, count, object_yaw = context.get_discrete_state(self._state).get_value()
+        k = context.get_abstract_parameter(self._object).get_value()
         wanted = self._command.Eval(context)[0] - object_yaw
         best = int(np.argmin(np.abs(wrap_angle(self._relative[k] - wanted))))
         row = int(self._rows[k][best])
         state.set_value(
             self._state,
-            np.array([k, row, count + 1, np.radians(self._db.object_yaw_deg[row])]),
+            np.array([row, count + 1, np.radians(self._db.object_yaw_deg[row])]),
         )
 
     def _calc_contacts(self, context: Context, output: AbstractValue) -> None:
-        row = int(self._value(context, 1))
+        row = int(self._value(context, 0))
         if row < 0:
             output.set_value(FingerContacts())
             return

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
 from haptic_drake.exploration.strategies import (
@@ -11,6 +12,7 @@ from haptic_drake.exploration.strategies import (
     validate_strategy,
 )
 from haptic_drake.errors import ConfigError
+from haptic_drake.seeds import validate_seed
 
 
 class ExplorationController(LeafSystem):
@@ -24,7 +26,9 @@ class ExplorationController(LeafSystem):
     Output ports:
         grasp_yaw (1): hand yaw for the next grasp, world frame (rad).
         pose_index (1): the trained pose chosen (index into the ring).
-    State (discrete): [pose index, grasp yaw, grasps commanded, seed]; visits (L) per pose.
+    State (discrete): [pose index, grasp yaw, grasps commanded]; visits (L) per pose (an
+        index and counts: exact in doubles, as they stay far below 2**53).
+    Context parameter (abstract): the seed, a Python int (exact at any size).
     Events: periodic discrete update every ``period`` s at ``offset``: choose the next
         pose (the first one at random). Also forced.
     Parameters: strategy name, the ring's relative yaws (L) or full
@@ -46,7 +50,8 @@ class ExplorationController(LeafSystem):
             raise ConfigError("exploration needs at least one trained pose")
         self._belief = self.DeclareVectorInputPort("belief", num_objects)
         self._object_yaw = self.DeclareVectorInputPort("object_yaw", 1)
-        self._command = self.DeclareDiscreteState(np.zeros(4))
+        self._command = self.DeclareDiscreteState(np.zeros(3))  # [pose, yaw, commanded]
+        self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self._visits = self.DeclareDiscreteState(np.zeros(self._yaws.size))
         deps = {self.discrete_state_ticket(self._command)}
         self.DeclareVectorOutputPort("grasp_yaw", 1, self._calc_yaw, prerequisites_of_calc=deps)
@@ -63,21 +68,23 @@ class ExplorationController(LeafSystem):
         return self._yaws.copy()
 
     def set_seed(self, context: Context, seed: int) -> None:
-        command = context.get_discrete_state(self._command).get_value().copy()
-        command[3] = seed
-        context.SetDiscreteState(self._command, command)
+        """Seed the exploration of this run (kept in the Context, as an exact int)."""
+        context.get_mutable_abstract_parameter(self._seed).set_value(validate_seed(seed))
+
+    def seed(self, context: Context) -> int:
+        return context.get_abstract_parameter(self._seed).get_value()
 
     def _update(self, context: Context, state: DiscreteValues) -> None:
-        _, _, commanded, seed = context.get_discrete_state(self._command).get_value()
+        _, _, commanded = context.get_discrete_state(self._command).get_value()
         visits = context.get_discrete_state(self._visits).get_value()
         belief = self._belief.Eval(context)
-        rng = np.random.default_rng([int(seed), int(commanded), 3])
+        rng = np.random.default_rng([self.seed(context), int(commanded), 3])
         k = choose_pose(self._strategy, belief, self._predictions, visits, rng)
         object_yaw = self._object_yaw.Eval(context)[0] if self._object_yaw.HasValue(context) else 0.0
         yaw = float(np.mod(self._yaws[k] + object_yaw, 2.0 * np.pi))
         new_visits = visits.copy()
         new_visits[k] += 1
-        state.set_value(self._command, np.array([k, yaw, commanded + 1, seed]))
+        state.set_value(self._command, np.array([k, yaw, commanded + 1]))
         state.set_value(self._visits, new_visits)
 
     def _calc_yaw(self, context: Context, output: BasicVector) -> None:

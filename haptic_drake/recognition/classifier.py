@@ -13,12 +13,20 @@ from pydrake.systems.framework import (
 )
 
 from haptic_drake.contact_types import FingerContacts
+from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import validate_threshold
 from haptic_drake.recognition.likelihood import bayes_update
 from haptic_drake.recognition.recognizer import Recognizer
+from haptic_drake.seeds import validate_seed
 
 DEFAULT_POLL_PERIOD = 1.0 / 64.0
 """How often the classifier looks for a finished grasp (s): a multiple of the plant step."""
+
+
+class GraspCountError(HapticDrakeError, RuntimeError):
+    """The diagram around a :class:`PPFClassifier` breaks its contract: ``grasp_count``
+    grew by more than one between two polls (or is not a whole count), so the contacts of
+    a grasp were replaced before the classifier could read them."""
 
 
 def decide(belief: np.ndarray, threshold: float) -> int:
@@ -34,13 +42,16 @@ class PPFClassifier(LeafSystem):
         contacts: :class:`FingerContacts` (the ContactExtractor's or RecordedGraspSource's
             output), read only when a new grasp is reported.
         grasp_count (1): how many grasps the source has finished; the classifier updates
-            once each time it grows.
+            once each time it grows. It must grow by one at a time between two polls (the
+            contacts port holds only the last grasp's contacts): a jump by more raises
+            :class:`GraspCountError`, naming both counts, instead of losing grasps.
     Output ports:
         belief (M): P(o | Z_1..t) over ``recognizer.objects`` (uniform before any grasp).
         decision (1): index of the decided object, -1 while no belief passes the threshold.
         confidence (1): the largest belief.
         grasps_used (1): how many grasps the belief has consumed.
-    State (discrete): belief (M); [grasps consumed, noise seed].
+    State (discrete): belief (M); [grasps consumed] (a count, exact in a double).
+    Context parameter (abstract): the noise seed, a Python int (exact at any size).
     Events: a periodic discrete update every ``poll_period`` s at ``poll_offset``: when
         ``grasp_count`` grew, draw N noisy samples of the contacts (seeded by the seed and
         the grasp number), key them, look them up, and apply Eq. 3. Also forced.
@@ -61,7 +72,8 @@ class PPFClassifier(LeafSystem):
         )
         self._grasp_count = self.DeclareVectorInputPort("grasp_count", 1)
         self._belief = self.DeclareDiscreteState(np.full(M, 1.0 / M))
-        self._counters = self.DeclareDiscreteState(np.zeros(2))  # [grasps used, seed]
+        self._counters = self.DeclareDiscreteState(np.zeros(1))  # [grasps used]
+        self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self.DeclareStateOutputPort("belief", self._belief)
         deps = {self.discrete_state_ticket(self._belief)}
         self.DeclareVectorOutputPort("decision", 1, self._calc_decision, prerequisites_of_calc=deps)
@@ -84,10 +96,11 @@ class PPFClassifier(LeafSystem):
         return self._threshold
 
     def set_seed(self, context: Context, seed: int) -> None:
-        """Seed the recognition noise of this run (kept in the Context)."""
-        counters = context.get_discrete_state(self._counters).get_value().copy()
-        counters[1] = seed
-        context.SetDiscreteState(self._counters, counters)
+        """Seed the recognition noise of this run (kept in the Context, as an exact int)."""
+        context.get_mutable_abstract_parameter(self._seed).set_value(validate_seed(seed))
+
+    def seed(self, context: Context) -> int:
+        return context.get_abstract_parameter(self._seed).get_value()
 
     def belief(self, context: Context) -> np.ndarray:
         return context.get_discrete_state(self._belief).get_value().copy()
@@ -99,16 +112,27 @@ class PPFClassifier(LeafSystem):
         return decide(context.get_discrete_state(self._belief).get_value(), self._threshold)
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        used, seed = context.get_discrete_state(self._counters).get_value()
-        finished = self._grasp_count.Eval(context)[0]
+        used = self.grasps_used(context)
+        count = float(self._grasp_count.Eval(context)[0])
+        if not count.is_integer():
+            raise GraspCountError(f"PPFClassifier: grasp_count must be a whole number, got {count!r}")
+        finished = int(count)
         if finished <= used:
             return EventStatus.DidNothing()
+        if finished > used + 1:
+            raise GraspCountError(
+                f"PPFClassifier: grasp_count went from {used} to {finished} between two "
+                f"polls: the contacts of {finished - used - 1} grasp(s) before grasp "
+                f"{finished} were never seen. "
+                "Poll at least once per grasp (poll_period no longer than the source's "
+                "grasp period, offset after its update)"
+            )
         contacts = self._contacts.Eval(context)
-        rng = np.random.default_rng([int(seed), int(finished)])
+        rng = np.random.default_rng([self.seed(context), finished])
         likelihood = self._recognizer.likelihood(contacts, rng)
         belief = context.get_discrete_state(self._belief).get_value()
         state.set_value(self._belief, bayes_update(belief, likelihood))
-        state.set_value(self._counters, np.array([finished, seed]))
+        state.set_value(self._counters, np.array([float(finished)]))
         return EventStatus.Succeeded()
 
     def _calc_decision(self, context: Context, output: BasicVector) -> None:

@@ -163,17 +163,18 @@ class GraspCycler(LeafSystem):
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
         counts the grasp. Both also forced.
-    Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m).
+    Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
+        and the plant's time step (s), whose grid every loop time must lie on.
 
     The run starts with the hand lifted at yaw 0 (``wrist_approach = -lift``): the state
     before the first latch holds it there.
     """
 
     def __init__(self, cycle: GraspCycleConfig, loop: LoopCycleConfig,
-                 approach: ApproachConfig, lift: float):
+                 approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0):
         super().__init__()
         cycle.validate()
-        loop.validate()
+        loop.validate(time_step)
         self._timing = LoopTiming(loop, cycle)
         self._approach, self._lift = approach, float(lift)
         self._yaw_in = self.DeclareVectorInputPort("grasp_yaw", 1)

@@ -26,8 +26,8 @@ def test_answers_the_nearest_relative_yaw_and_counts_grasps():
     context = source.CreateDefaultContext()
     with pytest.raises(HapticDrakeError, match="unknown object|no grasps"):
         source.set_object(context, "025_mug")
-    # Select 'oval' by index through its state: the tiny database has no catalogue names.
-    context.SetDiscreteState(0, np.array([1.0, -1.0, 0.0, 0.0]))
+    # Select 'oval' by index: the tiny database has no catalogue names.
+    source.set_object_index(context, 1)
     assert source.GetOutputPort("row").Eval(context)[0] == -1
     assert not source.GetOutputPort("contacts").Eval(context).valid.any()
     step(source, context, np.radians(94.0))  # relative yaw 94 (object at 0 so far)
