@@ -4,10 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
 
+from haptic_drake import diagrams
+from haptic_drake.contact_types import FingerContacts
 from haptic_drake.data.replay import RecordedGraspSource
-from haptic_drake.errors import HapticDrakeError
-from tests.support.tiny_db import two_object_ring
+from haptic_drake.diagrams import ReplayRunner, build_replay_diagram
+from haptic_drake.errors import HapticDrakeError, UsageError
+from haptic_drake.recognition import Recognizer
+from haptic_drake.recognition.config import RecognitionConfig
+from tests.support.tiny_db import ring_database, two_object_ring
 
 
 def step(source, context, yaw_rad):
@@ -42,3 +49,74 @@ def test_answers_the_nearest_relative_yaw_and_counts_grasps():
     row = int(source.GetOutputPort("row").Eval(context)[0])
     assert db.yaw_deg[row] - db.object_yaw_deg[row] == pytest.approx(200.0)
     assert source.GetOutputPort("grasp_count").Eval(context)[0] == 2
+
+
+# --- the replay runner with this source (and with a user's source) --------------------
+
+SURE = 1.0 - 1e-12  # a threshold no belief passes: every run takes its whole budget
+
+
+def catalogue_ring():
+    """The tiny two-object ring under catalogue ids, so that the runner can name them."""
+    return ring_database({"025_mug": lambda yaw: (0.03, 0.06),
+                          "024_bowl": lambda yaw: (0.03, 0.08 if abs(yaw - 90.0) < 20.0 else 0.06)})
+
+
+def replay_runner(db):
+    recognizer = Recognizer.train(db, RecognitionConfig(), seed=0)
+    return ReplayRunner(build_replay_diagram(recognizer, db, threshold=SURE))
+
+
+def test_seeds_past_2_53_stay_apart():
+    # 2**53 and 2**53 + 1 are one double: a seed that went through a float gave one run.
+    runner = replay_runner(catalogue_ring())
+    a, b = (runner.run("mug", seed=s, budget=6) for s in (2**53, 2**53 + 1))
+    assert a.rows != b.rows
+    for seed, result in ((2**53, a), (2**53 + 1, b)):  # the first pose is the seed's own draw
+        k = np.random.default_rng([seed, 0, 3]).integers(360)
+        assert result.poses_deg[0] == pytest.approx(10.0 * round(k / 10.0) % 360.0)
+    with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
+        runner.run("mug", seed=-1, budget=1)
+
+
+class ScriptedSource(LeafSystem):
+    """A user's grasp source: RecordedGraspSource's ports and constructor, its own state
+    (a count only); grasp k answers with row SCRIPT[k - 1], whatever was commanded."""
+
+    SCRIPT = (40, 45, 38, 61)
+
+    def __init__(self, db, period, offset):
+        super().__init__()
+        self.database = db
+        self.DeclareVectorInputPort("grasp_yaw", 1)
+        count = self.DeclareDiscreteState(1)
+
+        def row(context):
+            n = int(context.get_discrete_state(count).get_value()[0])
+            return self.SCRIPT[n - 1] if n else -1
+
+        def contacts(context, output):
+            r = row(context)
+            output.set_value(FingerContacts() if r < 0 else FingerContacts(
+                db.position[r], db.normal[r], db.force[r], db.valid[r]))
+
+        self.DeclareAbstractOutputPort("contacts", lambda: AbstractValue.Make(FingerContacts()),
+                                       contacts)
+        self.DeclareStateOutputPort("grasp_count", count)
+        self.DeclareVectorOutputPort("object_yaw", 1, lambda c, out: out.SetAtIndex(0, 0.0))
+        self.DeclareVectorOutputPort("row", 1, lambda c, out: out.SetAtIndex(0, row(c)))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, lambda c, s: s.set_value(
+            count, c.get_discrete_state(count).get_value() + 1.0))
+
+    def set_object(self, context, name):
+        pass
+
+
+def test_the_runner_logs_the_rows_of_the_sources_row_port(monkeypatch):
+    # Any source with the ports' contract will do: the runner reads the `row` port, not
+    # where RecordedGraspSource happens to keep its row.
+    monkeypatch.setattr(diagrams, "RecordedGraspSource", ScriptedSource)
+    db = catalogue_ring()
+    result = replay_runner(db).run("mug", seed=0, budget=4)
+    assert result.rows == list(ScriptedSource.SCRIPT)
+    assert result.poses_deg == pytest.approx(db.yaw_deg[list(ScriptedSource.SCRIPT)])

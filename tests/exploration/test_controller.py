@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from haptic_drake.errors import ConfigError
+from haptic_drake.errors import ConfigError, UsageError
 from haptic_drake.exploration import ExplorationController
 from tests.exploration.test_strategies import constructed
 
@@ -51,3 +51,19 @@ def test_active_turns_the_relative_pose_into_a_hand_yaw_with_the_object_yaw():
 def test_active_without_predictions_is_refused():
     with pytest.raises(ConfigError, match="needs pose predictions"):
         ExplorationController("infogain", 2, yaws=np.zeros(3))
+
+
+def test_the_seed_stays_an_exact_int_and_seeds_past_2_53_differ():
+    controller = ExplorationController("passive", 2, yaws=np.radians(np.arange(360.0)))
+    first = []
+    for seed in (2**53, 2**53 + 1):  # one double: through a float they were one seed
+        context = controller.CreateDefaultContext()
+        controller.set_seed(context, seed)
+        assert controller.seed(context) == seed
+        controller.GetInputPort("belief").FixValue(context, [0.5, 0.5])
+        update(controller, context)
+        first.append(int(controller.GetOutputPort("pose_index").Eval(context)[0]))
+        assert first[-1] == np.random.default_rng([seed, 0, 3]).integers(360)
+    assert first[0] != first[1]
+    with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
+        controller.set_seed(controller.CreateDefaultContext(), -1)

@@ -5,10 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantValueSource
 
 from haptic_drake.contact_types import FingerContacts
-from haptic_drake.errors import ConfigError
+from haptic_drake.errors import ConfigError, UsageError
 from haptic_drake.recognition import PPFClassifier, Recognizer
+from haptic_drake.recognition.classifier import GraspCountError
 from haptic_drake.recognition.config import (
     LikelihoodConfig,
     NoiseConfig,
@@ -91,3 +95,64 @@ def test_nan_contacts_and_bad_threshold_are_named(dut):
         classifier.CalcForcedDiscreteVariableUpdate(context, classifier.AllocateDiscreteVariables())
     with pytest.raises(ConfigError, match=r"threshold must be in \(0, 1\)"):
         PPFClassifier(recognizer, threshold=1.0)
+
+
+class GraspCounter(LeafSystem):
+    """A user's grasp source: one more finished grasp every ``period`` s (the count only;
+    the contacts come from a constant source)."""
+
+    def __init__(self, period: float):
+        super().__init__()
+        count = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("grasp_count", count)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period, period, lambda context, state: state.set_value(
+                count, context.get_discrete_state(count).get_value() + 1.0))
+
+
+def user_diagram(dut, grasp_period: float, poll_period: float, poll_offset: float):
+    classifier_in, recognizer, db = dut
+    builder = DiagramBuilder()
+    counter = builder.AddSystem(GraspCounter(grasp_period))
+    contacts = builder.AddSystem(ConstantValueSource(AbstractValue.Make(contacts_of(db, 9))))
+    classifier = builder.AddSystem(PPFClassifier(recognizer, threshold=classifier_in.threshold,
+                                                 poll_period=poll_period, poll_offset=poll_offset))
+    builder.Connect(counter.get_output_port(), classifier.GetInputPort("grasp_count"))
+    builder.Connect(contacts.get_output_port(), classifier.GetInputPort("contacts"))
+    simulator = Simulator(builder.Build())
+    return simulator, classifier
+
+
+def test_a_user_diagram_polling_slower_than_its_grasps_is_refused_not_thinned(dut):
+    # Grasps every 0.25 s, polled every 0.5 s: the poll at 0.3 s takes grasp 1; the one at
+    # 0.8 s would see grasps 2 and 3 but only grasp 3's contacts. The classifier names the
+    # counts instead of silently counting a grasp it never saw.
+    simulator, classifier = user_diagram(dut, grasp_period=0.25, poll_period=0.5, poll_offset=0.3)
+    simulator.AdvanceTo(0.5)
+    assert classifier.grasps_used(classifier.GetMyContextFromRoot(simulator.get_context())) == 1
+    with pytest.raises(GraspCountError, match=r"grasp_count went from 1 to 3 between two polls"):
+        simulator.AdvanceTo(0.9)
+
+
+def test_a_user_diagram_polling_once_per_grasp_consumes_every_grasp(dut):
+    simulator, classifier = user_diagram(dut, grasp_period=0.25, poll_period=0.25, poll_offset=0.3)
+    simulator.AdvanceTo(1.1)  # grasps at 0.25 .. 1.0, polls at 0.3 .. 1.05
+    context = classifier.GetMyContextFromRoot(simulator.get_context())
+    assert classifier.grasps_used(context) == 4
+
+
+def test_the_seed_stays_an_exact_int_and_seeds_past_2_53_differ(dut):
+    classifier, _, db = dut
+    beliefs = []
+    for seed in (2**53, 2**53 + 1):
+        context = classifier.CreateDefaultContext()
+        classifier.set_seed(context, seed)
+        assert classifier.seed(context) == seed and type(classifier.seed(context)) is int
+        classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, 9)))
+        classifier.GetInputPort("grasp_count").FixValue(context, [1.0])
+        state = classifier.AllocateDiscreteVariables()
+        classifier.CalcForcedDiscreteVariableUpdate(context, state)
+        beliefs.append(state.get_vector(0).get_value().copy())
+    assert not np.array_equal(beliefs[0], beliefs[1])  # two seeds, two noise draws
+    with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
+        classifier.set_seed(classifier.CreateDefaultContext(), -1)
