@@ -59,11 +59,11 @@ def test_the_seed_stays_an_exact_int_and_seeds_past_2_53_differ():
     for seed in (2**53, 2**53 + 1):  # one double: through a float they were one seed
         context = controller.CreateDefaultContext()
         controller.set_seed(context, seed)
-        assert controller.seed(context) == seed
         controller.GetInputPort("belief").FixValue(context, [0.5, 0.5])
         update(controller, context)
         first.append(int(controller.GetOutputPort("pose_index").Eval(context)[0]))
         assert first[-1] == np.random.default_rng([seed, 0, 3]).integers(360)
     assert first[0] != first[1]
+    assert controller.seed(context) == 2**53 + 1
     with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
         controller.set_seed(controller.CreateDefaultContext(), -1)

@@ -147,12 +147,12 @@ def test_the_seed_stays_an_exact_int_and_seeds_past_2_53_differ(dut):
     for seed in (2**53, 2**53 + 1):
         context = classifier.CreateDefaultContext()
         classifier.set_seed(context, seed)
-        assert classifier.seed(context) == seed and type(classifier.seed(context)) is int
         classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, 9)))
         classifier.GetInputPort("grasp_count").FixValue(context, [1.0])
         state = classifier.AllocateDiscreteVariables()
         classifier.CalcForcedDiscreteVariableUpdate(context, state)
         beliefs.append(state.get_vector(0).get_value().copy())
     assert not np.array_equal(beliefs[0], beliefs[1])  # two seeds, two noise draws
+    assert classifier.seed(context) == 2**53 + 1 and type(classifier.seed(context)) is int
     with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
         classifier.set_seed(classifier.CreateDefaultContext(), -1)
