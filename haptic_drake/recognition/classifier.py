@@ -43,8 +43,9 @@ class PPFClassifier(LeafSystem):
             output), read only when a new grasp is reported.
         grasp_count (1): how many grasps the source has finished; the classifier updates
             once each time it grows. It must grow by one at a time between two polls (the
-            contacts port holds only the last grasp's contacts): a jump by more raises
-            :class:`GraspCountError`, naming both counts, instead of losing grasps.
+            contacts port holds only the last grasp's contacts): a jump by more, a count
+            that goes down or one that is not whole raises :class:`GraspCountError`,
+            naming the counts, instead of losing grasps.
     Output ports:
         belief (M): P(o | Z_1..t) over ``recognizer.objects`` (uniform before any grasp).
         decision (1): index of the decided object, -1 while no belief passes the threshold.
@@ -117,8 +118,13 @@ class PPFClassifier(LeafSystem):
         if not count.is_integer():
             raise GraspCountError(f"PPFClassifier: grasp_count must be a whole number, got {count!r}")
         finished = int(count)
-        if finished <= used:
+        if finished == used:
             return EventStatus.DidNothing()
+        if finished < used:
+            raise GraspCountError(
+                f"PPFClassifier: grasp_count went down from {used} to {finished}: the source "
+                "started over without the classifier (start both from one fresh Context)"
+            )
         if finished > used + 1:
             raise GraspCountError(
                 f"PPFClassifier: grasp_count went from {used} to {finished} between two "

@@ -156,3 +156,21 @@ def test_the_seed_stays_an_exact_int_and_seeds_past_2_53_differ(dut):
     assert classifier.seed(context) == 2**53 + 1 and type(classifier.seed(context)) is int
     with pytest.raises(UsageError, match="seed must be >= 0, got -1"):
         classifier.set_seed(classifier.CreateDefaultContext(), -1)
+
+
+@pytest.mark.parametrize("count,message", [
+    (0.0, "went down from 1 to 0"), (1.5, "must be a whole number, got 1.5"),
+    (float("nan"), "must be a whole number, got nan"), (3.0, "went from 1 to 3"),
+])
+def test_a_grasp_count_that_is_not_the_next_one_is_named(dut, count, message):
+    classifier, _, db = dut
+    context = classifier.CreateDefaultContext()
+    classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, 9)))
+    classifier.GetInputPort("grasp_count").FixValue(context, [1.0])
+    state = classifier.AllocateDiscreteVariables()
+    classifier.CalcForcedDiscreteVariableUpdate(context, state)
+    context.SetDiscreteState(state)
+    assert classifier.grasps_used(context) == 1
+    classifier.GetInputPort("grasp_count").FixValue(context, [count])
+    with pytest.raises(GraspCountError, match=message):
+        classifier.CalcForcedDiscreteVariableUpdate(context, state)
