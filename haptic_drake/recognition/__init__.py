@@ -1,6 +1,6 @@
 """Touch -> belief: point pair features, key tables, likelihoods and the PPFClassifier."""
 
-from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.classifier import GraspCountError, PPFClassifier
 from haptic_drake.recognition.config import (
     LIKELIHOODS,
     METHODS,
@@ -25,7 +25,8 @@ from haptic_drake.recognition.tables import (
 )
 
 __all__ = [
-    "LIKELIHOODS", "METHODS", "ContactsError", "FeatureConfig", "KeyTable", "KeyTableError",
+    "LIKELIHOODS", "METHODS", "ContactsError", "FeatureConfig", "GraspCountError", "KeyTable",
+    "KeyTableError",
     "LikelihoodConfig", "NoiseConfig", "PPFClassifier", "RecognitionConfig", "Recognizer",
     "bayes_update", "build_table", "grasp_keys", "grasp_likelihood", "load_table",
     "point_pair_feature", "sample_noisy_contacts", "save_table",

@@ -25,8 +25,8 @@ DEFAULT_POLL_PERIOD = 1.0 / 64.0
 
 class GraspCountError(HapticDrakeError, RuntimeError):
     """The diagram around a :class:`PPFClassifier` breaks its contract: ``grasp_count``
-    grew by more than one between two polls (or is not a whole count), so the contacts of
-    a grasp were replaced before the classifier could read them."""
+    grew by more than one between two polls (the contacts of a grasp were replaced before
+    the classifier could read them), went down, or is not a whole count."""
 
 
 def decide(belief: np.ndarray, threshold: float) -> int:
