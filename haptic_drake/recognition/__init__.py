@@ -25,9 +25,9 @@ from haptic_drake.recognition.tables import (
 )
 
 __all__ = [
-    "LIKELIHOODS", "METHODS", "ContactsError", "FeatureConfig", "GraspCountError", "KeyTable",
-    "KeyTableError",
+    "LIKELIHOODS", "METHODS", "ContactsError", "FeatureConfig", "KeyTable", "KeyTableError",
     "LikelihoodConfig", "NoiseConfig", "PPFClassifier", "RecognitionConfig", "Recognizer",
     "bayes_update", "build_table", "grasp_keys", "grasp_likelihood", "load_table",
     "point_pair_feature", "sample_noisy_contacts", "save_table",
+    "GraspCountError",
 ]
