@@ -8,6 +8,9 @@ loaded config as read-only and derive variants with ``dataclasses.replace``.
 :func:`load_config` is the one loader: every problem with a file (missing, bad YAML, an
 unknown field, a value of the wrong type, an impossible combination caught by a
 ``validate()`` method) is a :class:`~haptic_drake.errors.ConfigError` naming the file.
+Before any ``validate()`` rule, :func:`~haptic_drake.config_checks.check_fields` walks the
+whole config: every float finite (NaN passes every ``x <= 0`` rule) and every enum-like
+string one of its values, the plant's included (:data:`PLANT_CHOICES`).
 """
 
 import math
@@ -21,12 +24,26 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 
 from haptic_drake.assets import barrett
 from haptic_drake.catalog import ObjectInfo, resolve_object
+from haptic_drake.config_checks import check_fields, choice, infinite_ok, register_choices
 from haptic_drake.errors import ConfigError, UnknownObjectError
 
 # Binary-exact step: every controller period below is an integer multiple of it.
 DEFAULT_TIME_STEP = 1.0 / 512.0
 
 APPROACH_DIRECTIONS = ("top", "side")
+
+PLANT_CHOICES = {
+    "contact_model": ("point", "hydroelastic", "hydroelastic_with_fallback"),
+    "discrete_contact_approximation": ("sap", "similar", "lagged"),
+    "contact_surface_representation": ("triangle", "polygon"),
+}
+"""The values Drake accepts for the plant's string fields (``tests/test_config.py`` checks
+them against Drake), less Drake's ``tamsi`` and ``""`` approximation: the hand's implicit-PD
+servos and finger couplers need the SAP family."""
+for _name, _values in PLANT_CHOICES.items():
+    register_choices(MultibodyPlantConfig, _name, _values, note=(
+        "tamsi and '' cannot run the hand: its implicit-PD servos and couplers need SAP"
+        if _name == "discrete_contact_approximation" else None))
 
 # Hand geometry behind the approach rules (metres), from the model generator.
 PALM_RADIUS: float = barrett.PALM_GEOMETRY[0].radius
@@ -66,7 +83,7 @@ class ApproachConfig:
     0.75, hold_time: 0.125}``), since at the default 0.6875 s one may not have arrived.
     """
 
-    direction: str = "top"
+    direction: str = choice("top", APPROACH_DIRECTIONS, "approach direction")
     height: float = 0.12
     reach: float = 0.05
     standoff: float = 0.03
@@ -198,7 +215,7 @@ class TableConfig:
     size_x: float = 0.5
     size_y: float = 0.5
     thickness: float = 0.05
-    hydroelastic_modulus: float = 1e7
+    hydroelastic_modulus: float = infinite_ok(1e7)
     """Pa; ``.inf`` makes the table rigid hydroelastic."""
     dissipation: float = 5.0
     friction: float = 0.6
@@ -298,6 +315,7 @@ class GraspCycleConfig:
 
     def validate(self) -> None:
         """One clear error for a schedule that cannot run."""
+        check_fields(self, "cycle")
         if min(self.approach_time, self.close_time, self.release_time, self.retreat_time) <= 0:
             raise ConfigError("grasp cycle: approach, close, release and retreat times must be > 0")
         if self.close_start < 0 or self.hold_time < 0:
@@ -317,6 +335,7 @@ class ContactConfig:
     """Patches with a smaller normal force (N) are ignored as grazing contacts."""
 
     def validate(self) -> None:
+        check_fields(self, "contacts")
         if not self.min_force >= 0:
             raise ConfigError(f"contacts.min_force must be >= 0, got {self.min_force:g} N")
 
@@ -342,6 +361,7 @@ class SceneConfig:
 
     def validate(self) -> None:
         """Reject a plant, hand or approach that cannot run, before anything is built."""
+        check_fields(self, "scene")
         if not self.plant.time_step > 0:
             raise ConfigError(
                 f"scene.plant.time_step must be > 0 (a discrete SAP plant), got {self.plant.time_step:g}"
@@ -379,7 +399,8 @@ class GraspConfig:
     contacts: ContactConfig = field(default_factory=ContactConfig)
 
     def validate(self) -> None:
-        """Every part's rules: one :class:`ConfigError` before any work starts."""
+        """Every part's rules: one :class:`ConfigError` before any work starts (each
+        part first walks its fields: :func:`~haptic_drake.config_checks.check_fields`)."""
         self.scene.validate()
         self.cycle.validate()
         self.contacts.validate()
@@ -408,11 +429,12 @@ def load_config(schema: "type[T]", path: "str | Path | None" = None, text: "str 
     else:
         return schema()
     config = _parse(schema, text, source)
-    if hasattr(config, "validate"):
-        try:
+    try:
+        check_fields(config)  # any schema, also one without validate()
+        if hasattr(config, "validate"):
             config.validate()
-        except ConfigError as err:
-            raise ConfigError(f"{source}: {err}") from None
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
     return config
 
 

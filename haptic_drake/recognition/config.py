@@ -2,11 +2,14 @@
 
 Plain dataclasses (no ``from __future__ import annotations``: pydrake's YAML reads real
 field types), loadable with ``haptic_drake.config.load_config`` like the physics configs.
-The defaults are the measured choices recorded in ``docs/recognition.md``.
+The defaults are the measured choices recorded in ``docs/recognition.md``. Each
+``validate()`` first walks its fields (:func:`~haptic_drake.config_checks.check_fields`:
+every float finite, ``method`` and ``name`` one of their values) and then applies its rules.
 """
 
 from dataclasses import dataclass, field
 
+from haptic_drake.config_checks import check_fields, choice
 from haptic_drake.errors import ConfigError
 
 METHODS = ("PN", "P", "triangle")
@@ -34,6 +37,7 @@ class NoiseConfig:
     samples: int = 50
 
     def validate(self) -> None:
+        check_fields(self, "noise")
         if not (self.position_mm >= 0 and self.normal_deg >= 0 and self.samples >= 1):
             raise ConfigError(
                 "noise: position_mm and normal_deg must be >= 0 and samples >= 1, got "
@@ -52,12 +56,13 @@ class FeatureConfig:
     smaller normal angle first) and the pair label is dropped.
     """
 
-    method: str = "PN"
+    method: str = choice("PN", METHODS, "method")
     distance_step_mm: float = 4.0
     angle_step_deg: float = 12.0
     finger_labels: bool = True
 
     def validate(self) -> None:
+        check_fields(self, "features")
         if self.method not in METHODS:
             raise ConfigError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
         if not (self.distance_step_mm > 0 and self.angle_step_deg >= 180.0 / 255):
@@ -79,7 +84,7 @@ class LikelihoodConfig:
     independent observations, so one grasp counts as ``evidence_per_grasp`` of them.
     """
 
-    name: str = "votes"
+    name: str = choice("votes", LIKELIHOODS, "likelihood")
     floor: float = 0.01
     """Kept at 0.01: the parameter sweep (passive cells) finds 0.001 a little faster (PN
     3.92 vs 4.12 held-out grasps), but across the whole protocol it sends
@@ -94,6 +99,7 @@ class LikelihoodConfig:
     evidence_per_grasp: float = 0.25
 
     def validate(self) -> None:
+        check_fields(self, "likelihood")
         if self.name not in LIKELIHOODS:
             raise ConfigError(
                 f"unknown likelihood {self.name!r}; choose one of {', '.join(LIKELIHOODS)}"
@@ -115,6 +121,7 @@ class RecognitionConfig:
     """Decide once the largest belief passes this (the paper's beta)."""
 
     def validate(self) -> None:
+        check_fields(self)
         self.features.validate()
         self.noise.validate()
         self.likelihood.validate()

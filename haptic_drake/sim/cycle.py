@@ -38,6 +38,7 @@ from pydrake.systems.framework import (
 
 from haptic_drake.catalog import ObjectInfo
 from haptic_drake.config import FINGER_REACH, ApproachConfig, GraspCycleConfig
+from haptic_drake.config_checks import check_fields
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.errors import ConfigError
 from haptic_drake.sim.grasp import cycle_setpoints, grip_setpoint, smoothstep
@@ -62,6 +63,7 @@ class LoopCycleConfig:
     """How far the open fingertips stay above the object's top while the hand turns."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
+        check_fields(self, "loop")
         for name in ("choose_lead", "turn_time", "descend_time", "rise_time"):
             value = getattr(self, name)
             ratio = value / time_step

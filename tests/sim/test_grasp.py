@@ -173,7 +173,7 @@ def test_side_approach_closes_fingers_horizontally_on_the_baseball():
 
 
 def test_unknown_approach_direction_is_one_clear_error():
-    with pytest.raises(ConfigError, match="025_mug: unknown approach direction 'below'"):
+    with pytest.raises(ConfigError, match="025_mug.direction: unknown approach direction 'below'"):
         load_config(GraspConfig, text="scene: {approaches: {025_mug: {direction: below}}}")
     config = GraspConfig()
     config.scene.approaches["025_mug"].direction = "below"
