@@ -195,12 +195,20 @@ class ReplaySetup:
     threshold: float
     train_paths: tuple[Path, ...] = ()
     replay_path: Path | None = None
+    model_mismatch: str | None = None
+    """Which databases were made with other model files than the installed ones (None:
+    all match); the replay uses their recorded grasps all the same."""
 
 
-def pose_ring(train_dbs: Sequence[Any]) -> Any | None:
-    """The first training database that is a ring (the active strategies' pose table)."""
-    for db in train_dbs:
-        if str(db.metadata.get("pose_set", "")).startswith("ring"):
+def pose_ring(train_dbs: Sequence[Any], objects: Sequence[str] | None = None) -> Any | None:
+    """The first training database, in training order, that is a ring holding every one of
+    ``objects`` (default: every object of the training set): the active strategies' pose
+    table."""
+    from haptic_drake.data.training import is_ring, training_objects, training_order
+
+    objects = training_objects(train_dbs) if objects is None else objects
+    for db in training_order(train_dbs):
+        if is_ring(db) and all(o in db.objects for o in objects):
             return db
     return None
 
@@ -209,8 +217,9 @@ def make_replay(
     train_dbs: Sequence[Any], test_db: Any, config: RecognitionConfig | None = None,
     strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
 ) -> ReplaySetup:
-    """Train on ``train_dbs`` (a table over all of them; pose predictions from the first
-    ring among them) and build the replay runner for ``test_db``."""
+    """Train on ``train_dbs`` (a table over the union of their objects; pose predictions
+    from the first ring holding them all) and build the replay runner for ``test_db``,
+    which may hold any of those objects."""
     config = config or RecognitionConfig()
     threshold = config.threshold if threshold is None else float(threshold)
     recognizer, predictions, yaws = train_recognition(train_dbs, config, strategy, threshold,
@@ -223,20 +232,29 @@ def train_recognition(
     train_dbs: Sequence[Any], config: RecognitionConfig, strategy: str, threshold: float,
     train_seed: int = 0,
 ) -> tuple[Recognizer, PosePredictions | None, np.ndarray | None]:
-    """What both loops are trained with: the recognizer (a table over all of
-    ``train_dbs``), and from the first ring among them the trained yaws and, for active
-    and infogain, the pose predictions."""
+    """What both loops are trained with: the recognizer (a table over every object of
+    ``train_dbs``, in :func:`~haptic_drake.data.training.training_order`, so that the
+    order of the databases does not matter), and from the first ring holding every one
+    of those objects the trained yaws and, for active and infogain, the pose predictions
+    (passive takes its yaws from any ring)."""
+    from haptic_drake.data.training import is_ring, training_order
+
     validate_strategy(strategy)
     validate_threshold(threshold)
     recognizer = Recognizer.train(list(train_dbs), config, seed=train_seed)
-    ring = pose_ring(train_dbs)
+    ring = pose_ring(train_dbs, recognizer.objects)
     predictions, yaws = None, None
     if ring is not None:
         yaws = ring_rows(ring, recognizer.objects)[0]
         if strategy != "passive":
             predictions = predict_pose_likelihoods(recognizer, ring, seed=train_seed)
     elif strategy != "passive":
-        raise ConfigError(f"exploration {strategy!r} needs a ring among the training databases")
+        raise ConfigError(f"exploration {strategy!r} needs a ring among the training databases "
+                          "that holds every trained object")
+    else:
+        any_ring = next((db for db in training_order(train_dbs) if is_ring(db)), None)
+        if any_ring is not None:
+            yaws = ring_rows(any_ring, any_ring.objects)[0]
     return recognizer, predictions, yaws
 
 
@@ -260,24 +278,36 @@ def identify_from_files(
     likelihood: str = "votes", threshold: float | None = None, seed: int = 0,
     budget: int = 500, train: Sequence[str | Path] | None = None,
     replay: str | Path | None = None, config_path: str | Path | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
-    input checked before any work (names list their choices)."""
+    input checked before any work (names list their choices). ``replay`` defaults to the
+    first training database that holds the object. Databases made with other model files
+    than the installed ones are replayed all the same: ``note`` (if given) gets one line
+    saying so, and the setup's ``model_mismatch`` holds it."""
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.training import model_mismatch
 
-    resolve_object(object_name)
+    ycb_id = resolve_object(object_name).ycb_id
     config = load_recognition_config(config_path, method, likelihood)
     validate_strategy(exploration)
     validate_threshold(config.threshold if threshold is None else threshold)
     if budget < 1:
         raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
-    replay_path = Path(replay) if replay is not None else train_paths[0]
     train_dbs = [load(p, check=False) for p in train_paths]
-    test_db = load(replay_path, check=False)
+    if replay is not None:
+        replay_path, test_db = Path(replay), load(replay, check=False)
+    else:
+        replay_path, test_db = next(((p, db) for p, db in zip(train_paths, train_dbs)
+                                     if ycb_id in db.objects), (train_paths[0], train_dbs[0]))
+    mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
+    if mismatch is not None and note is not None:
+        note(f"{mismatch}; replaying the recorded grasps as they are")
     setup = make_replay(train_dbs, test_db, config, exploration, threshold)
-    setup = replace(setup, train_paths=train_paths, replay_path=replay_path)
+    setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
+                    model_mismatch=mismatch)
     return setup.runner.run(object_name, seed=seed, budget=budget), setup
 
 
@@ -505,6 +535,9 @@ class PhysicsSetup:
     strategy: str
     threshold: float
     train_paths: tuple[Path, ...] = ()
+    model_mismatch: str | None = None
+    """Which training databases were made with other model files than the installed ones
+    (only with ``allow_model_mismatch``; None: all match)."""
 
 
 def make_physics_loop(
@@ -532,11 +565,19 @@ def identify_in_physics_from_files(
     config_path: str | Path | None = None, between: str = "keep",
     grasp_config_path: str | Path | None = None, meshcat: Meshcat | None = None,
     progress: Callable[[int, TrialResult], None] | None = None,
+    allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
 ) -> tuple[TrialResult, PhysicsSetup]:
-    """``identify --physics`` as a function: every input checked before any work."""
+    """``identify --physics`` as a function: every input checked before any work.
+
+    Live grasps of the installed models against tables trained on grasps of other model
+    files compare two different hands or objects, so training databases whose recorded
+    model hashes differ from the installed files are refused (ModelMismatchError, naming
+    the objects and files) unless ``allow_model_mismatch``; then ``note`` (if given) gets
+    one line and the setup's ``model_mismatch`` holds it."""
     from haptic_drake.config import load_config
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.training import ModelMismatchError, model_mismatch
 
     resolve_object(object_name)
     config = load_recognition_config(config_path, method, likelihood)
@@ -549,8 +590,15 @@ def identify_in_physics_from_files(
                     if grasp_config_path is not None else None)
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
     train_dbs = [load(p, check=False) for p in train_paths]
+    mismatch = model_mismatch(zip(map(str, train_paths), train_dbs))
+    if mismatch is not None:
+        if not allow_model_mismatch:
+            raise ModelMismatchError(f"{mismatch} (collect them again for these models, or "
+                                     "pass --allow-model-mismatch to run anyway)")
+        if note is not None:
+            note(f"{mismatch}; running anyway (--allow-model-mismatch)")
     setup = make_physics_loop(train_dbs, object_name, config, exploration, threshold,
                               grasp_config=grasp_config, meshcat=meshcat)
-    setup = replace(setup, train_paths=train_paths)
+    setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch)
     result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
     return result, setup

@@ -57,7 +57,8 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="training grasp database (repeatable; default: the committed ring "
                    "and jittered ring)")
     p.add_argument("--replay", type=Path, metavar="DB",
-                   help="grasps to recognise (default: the first training database)")
+                   help="grasps to recognise (default: the first training database that "
+                   "holds the object)")
     p.add_argument("--config", type=Path, metavar="YAML",
                    help="RecognitionConfig YAML (noise, steps, likelihood options); the "
                    "flags above override it")
@@ -76,6 +77,9 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     live.add_argument("--render", type=Path, default=None, metavar="FILE.png",
                       help="write a picture of the hand and object at the last read, with "
                       "the contacts and normals drawn")
+    live.add_argument("--allow-model-mismatch", action="store_true",
+                      help="run even if the installed model files differ from those the "
+                      "training databases were made with (a warning, and a note in --json)")
     p.set_defaults(func=run_identify)
     return p
 
@@ -106,6 +110,7 @@ def run_identify(args: argparse.Namespace) -> int:
         args.object, method=args.method, exploration=args.exploration,
         likelihood=args.likelihood, threshold=args.threshold, seed=args.seed,
         budget=args.budget, train=args.train, replay=args.replay, config_path=args.config,
+        note=_stderr_line("note"),
     )
     if args.json:
         print(json.dumps({
@@ -117,10 +122,16 @@ def run_identify(args: argparse.Namespace) -> int:
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
+            "model_mismatch": setup.model_mismatch,
         }, indent=2))
     else:
         print(format_trial(trial, setup.threshold))
     return 0 if trial.decided else 1
+
+
+def _stderr_line(kind: str) -> Any:
+    """A callback printing one ``haptic-drake: KIND: ...`` line on stderr."""
+    return lambda message: print(f"haptic-drake: {kind}: {message}", file=sys.stderr, flush=True)
 
 
 def format_trial(trial: Any, threshold: float) -> str:
@@ -164,6 +175,7 @@ def run_identify_physics(args: argparse.Namespace) -> int:
         likelihood=args.likelihood, threshold=args.threshold, seed=args.seed,
         budget=budget, train=args.train, config_path=args.config, between=between,
         meshcat=meshcat, progress=None if quiet else progress,
+        allow_model_mismatch=args.allow_model_mismatch, note=_stderr_line("warning"),
     )
     runner = setup.runner
     if args.render is not None and runner.last_read_positions is not None:
@@ -184,7 +196,7 @@ def run_identify_physics(args: argparse.Namespace) -> int:
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "train": [str(p) for p in setup.train_paths], "replay": None,
-            "physics": True, "between": between,
+            "physics": True, "between": between, "model_mismatch": setup.model_mismatch,
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],
                               "rpy_deg": [round(v, 4) for v in pose[3:]]}
                              for pose in trial.object_poses],

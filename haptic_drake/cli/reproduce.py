@@ -121,6 +121,7 @@ def options(args: argparse.Namespace) -> Any:
         objects=_names(args.objects) or (), noise_mm=noise_mm, noise_deg=noise_deg,
         config_path=str(args.config) if args.config else None, budget=args.budget,
         first_seed=args.seed,
+        note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
     )
 
 

@@ -94,6 +94,24 @@ def object_model_hashes(hashes: dict[str, str], objects: Iterable[str]) -> dict[
     return {k: v for k, v in hashes.items() if not k.startswith("ycb/") or k.split("/")[1] in keep}
 
 
+def mismatched_model_files(
+    found: dict[str, str], expected: dict[str, str], objects: Iterable[str] | None = None
+) -> list[str]:
+    """The model files (sorted) whose hashes differ or that only one side has; with
+    ``objects``, only the files those objects' grasps depend on count."""
+    if objects is not None:
+        objects = list(objects)
+        found, expected = object_model_hashes(found, objects), object_model_hashes(expected, objects)
+    return sorted(k for k in found.keys() | expected.keys() if found.get(k) != expected.get(k))
+
+
+def model_file_owners(files: Iterable[str]) -> list[str]:
+    """Whose model each file is: the YCB id (``ycb/<id>/...``) or ``the hand``, once each."""
+    owners = (f.split("/")[1] if f.startswith("ycb/") and f.count("/") >= 2 else "the hand"
+              for f in files)
+    return list(dict.fromkeys(owners))
+
+
 def describe_model_mismatch(
     found: dict[str, str], expected: dict[str, str], objects: Iterable[str] | None = None
 ) -> str | None:

@@ -90,7 +90,8 @@ class ProtocolSpec:
     objects: tuple[str, ...]
     """Objects tested (YCB ids)."""
     known: tuple[str, ...]
-    """Objects the recognizer knows (the first training database's), its decision space."""
+    """Objects the recognizer knows (every training database's, in training order), its
+    decision space."""
     cells: tuple[Cell, ...]
     base_config: RecognitionConfig = field(default_factory=RecognitionConfig)
     trials: int = DEFAULT_TRIALS
@@ -223,14 +224,16 @@ def make_tasks(spec: ProtocolSpec, trials_per_task: int | None = None) -> list[T
 
 
 def check_cells_runnable(cells: Sequence[Cell], train_dbs: Sequence[Any]) -> None:
-    """Active strategies need a ring among the training databases (their pose table)."""
+    """Active strategies need a ring among the training databases that holds every
+    trained object (their pose table)."""
     from haptic_drake.diagrams import pose_ring
 
     if pose_ring(train_dbs) is None:
         active = sorted({c.exploration for c in cells if c.exploration != "passive"})
         if active:
             raise ConfigError(
-                f"exploration {', '.join(active)} needs a ring among the training databases"
+                f"exploration {', '.join(active)} needs a ring among the training databases "
+                "that holds every trained object"
             )
 
 

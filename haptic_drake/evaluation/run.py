@@ -11,7 +11,7 @@ import json
 import os
 import platform
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -58,6 +58,9 @@ class Options:
     first_seed: int = 0
     thresholds: tuple[float, ...] = THRESHOLDS
     base_config: RecognitionConfig | None = field(default=None, compare=False)
+    note: Callable[[str], None] | None = field(default=None, compare=False)
+    """Gets one line when the databases were made with other model files than the
+    installed ones (the run goes on: it replays recorded grasps)."""
 
 
 def test_path(test: str, objects: Sequence[str] = ()) -> Path:
@@ -99,7 +102,11 @@ def load_databases(paths: Sequence[Path]) -> dict[DatabaseRef, Any]:
 
 
 def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
-    """The spec of a run and its loaded databases; every input checked."""
+    """The spec of a run and its loaded databases; every input checked. The recognizer
+    knows every object of the training databases (their union, in training order); the
+    test database may hold any of them."""
+    from haptic_drake.data.training import model_mismatch, training_objects
+
     cells = all_cells(opts.methods, opts.explorations, opts.likelihoods)
     config = resolve_config(opts)
     train = load_databases(train_paths(opts.train, opts.objects))
@@ -107,11 +114,14 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     test_ref, test_db = next(iter(tests.items()))
     train_dbs = list(train.values())
     check_cells_runnable(cells, train_dbs)
-    known = tuple(train_dbs[0].objects)
+    known = training_objects(train_dbs)
     objects = resolve_objects_in(opts.objects, test_db, known)
     spec = ProtocolSpec(tuple(train), test_ref, objects, known, cells, config, opts.trials,
                         opts.first_seed, opts.budget, tuple(opts.thresholds))
     spec.validate()
+    mismatch = model_mismatch((ref.path, db) for ref, db in {**train, **tests}.items())
+    if mismatch is not None and opts.note is not None:
+        opts.note(f"{mismatch}; replaying the recorded grasps as they are")
     return spec, {**train, **tests}
 
 

@@ -43,13 +43,18 @@ def versions() -> dict[str, Any]:
 
 
 def protocol_entry(spec: ProtocolSpec, dbs: dict[DatabaseRef, Any] | None = None) -> dict[str, Any]:
-    """What the run was: data, objects, seeds, budget, thresholds, configs as YAML."""
+    """What the run was: data, objects, seeds, budget, thresholds, configs as YAML; and
+    ``model_mismatch``: which databases were made with other model files than the
+    installed ones (None: all match)."""
     from pydrake.common.yaml import yaml_dump_typed
+
+    from haptic_drake.data.training import model_mismatch
 
     dbs = dbs or {}
     return {
         "train": [_database(r, dbs.get(r)) for r in spec.train],
         "test": _database(spec.test, dbs.get(spec.test)),
+        "model_mismatch": model_mismatch((r.name, db) for r, db in dbs.items()) if dbs else None,
         "objects": list(spec.objects),
         "known_objects": list(spec.known),
         "trials_per_object": spec.trials,

@@ -122,12 +122,15 @@ def build_table(
     objects: Sequence[str] | None = None,
 ) -> KeyTable:
     """Count every key of every grasp of ``objects`` in one or more grasp databases
-    (default objects: the first database's; a later one may hold only some) over ``noise.samples`` noisy copies each
-    (paper section IV-B)."""
+    (default objects: every database's, their union; each database may hold only some)
+    over ``noise.samples`` noisy copies each (paper section IV-B). The databases are taken
+    in :func:`~haptic_drake.data.training.training_order`, so their order does not matter."""
+    from haptic_drake.data.training import training_objects, training_order
+
     features.validate()
     noise.validate()
-    dbs = _as_list(dbs)
-    objects = tuple(dbs[0].objects if objects is None else objects)
+    dbs = training_order(_as_list(dbs))
+    objects = training_objects(dbs) if objects is None else tuple(objects)
     missing = [o for o in objects if not any(o in db.objects for db in dbs)]
     if missing:
         raise KeyTableError(f"the training databases have no grasps of {', '.join(missing)}")
