@@ -183,3 +183,20 @@ def test_collect_with_a_bad_config_exits_2_before_any_grasp(capsys, tmp_path, mo
         assert main(argv) == 2
         _one_error_line(capsys, str(path), field)
         assert not out.exists() and not sweep.parts_dir(out).exists()
+
+
+def test_collect_refuses_a_bad_config_object_before_any_grasp(tmp_path, monkeypatch):
+    """The API path: a GraspConfig built in Python is checked in the main process, not
+    in each worker after the sweep started."""
+    from haptic_drake.data import sweep
+
+    def no_grasp(*args, **kwargs):
+        raise AssertionError("a grasp ran")
+
+    monkeypatch.setattr(sweep, "run_chunk", no_grasp)
+    config = GraspConfig()
+    config.cycle.grip_closed_deg = float("nan")
+    out = tmp_path / "db.npz"
+    with pytest.raises(ConfigError, match="^cycle.grip_closed_deg must be a finite number"):
+        sweep.collect("mug", "ring:2", out, config=config, progress=False)
+    assert not out.exists() and not sweep.parts_dir(out).exists()

@@ -162,6 +162,8 @@ def _config_to_yaml(config: Any, physics: bool, objects: Sequence[str]) -> str |
 
     if isinstance(config, str):
         config = load_config(GraspConfig, text=config)
+    else:
+        config.validate()  # a config built in Python: NaN or a bogus plant string, say
     return physics_config_yaml(config, objects)
 
 
