@@ -37,13 +37,14 @@ PLANT_CHOICES = {
     "discrete_contact_approximation": ("sap", "similar", "lagged"),
     "contact_surface_representation": ("triangle", "polygon"),
 }
-"""The values Drake accepts for the plant's string fields (``tests/test_config.py`` checks
-them against Drake), less Drake's ``tamsi`` and ``""`` approximation: the hand's implicit-PD
-servos and finger couplers need the SAP family."""
-for _name, _values in PLANT_CHOICES.items():
-    register_choices(MultibodyPlantConfig, _name, _values, note=(
-        "tamsi and '' cannot run the hand: its implicit-PD servos and couplers need SAP"
-        if _name == "discrete_contact_approximation" else None))
+"""The values Drake accepts for the plant's string fields (``tests/test_config_checks.py``
+checks them against Drake), less Drake's ``tamsi`` and ``""`` approximation: with them Drake
+ignores the hand's finger couplers (``drake:mimic``; only a log warning in the middle of the
+build), and the implicit-PD servos are SAP's (the plant config's comment below)."""
+_SAP_ONLY = "tamsi and '' cannot run the hand: Drake ignores its finger couplers without SAP"
+for _field, _values in PLANT_CHOICES.items():
+    register_choices(MultibodyPlantConfig, _field, _values,
+                     note=_SAP_ONLY if _field == "discrete_contact_approximation" else None)
 
 # Hand geometry behind the approach rules (metres), from the model generator.
 PALM_RADIUS: float = barrett.PALM_GEOMETRY[0].radius

@@ -125,7 +125,7 @@ def test_configs_built_in_python_are_walked_too():
 def test_plant_choices_are_what_drake_accepts(field, choices):
     for value in choices:  # every listed value builds a plant
         ApplyMultibodyPlantConfig(MultibodyPlantConfig(**{field: value}), MultibodyPlant(0.001))
-        check_fields(GraspConfig(), "")
+        check_fields(MultibodyPlantConfig(**{field: value}), "scene.plant")  # and we accept it
     with pytest.raises(RuntimeError):  # and Drake knows no "bogus" either
         ApplyMultibodyPlantConfig(MultibodyPlantConfig(**{field: "bogus"}), MultibodyPlant(0.001))
     with pytest.raises(ConfigError, match=rf"scene.plant.{field}: unknown {field} 'bogus'"):
@@ -134,7 +134,7 @@ def test_plant_choices_are_what_drake_accepts(field, choices):
 
 def test_tamsi_is_refused_with_the_reason():
     with pytest.raises(ConfigError, match="scene.plant.discrete_contact_approximation: .*'tamsi'.*"
-                                          "sap, similar, lagged.*need SAP"):
+                                          "sap, similar, lagged.*without SAP"):
         load_config(GraspConfig, text="scene: {plant: {discrete_contact_approximation: tamsi}}")
 
 
