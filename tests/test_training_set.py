@@ -250,3 +250,29 @@ def test_reproduce_notes_the_mismatch_on_stderr_and_in_the_summary(files, monkey
     entry = protocol_entry(spec, dbs)["model_mismatch"]
     assert "a.npz: 025_mug (changed: ycb/025_mug/025_mug.sdf)" in entry
     assert str(a.parent) not in entry  # file names only: the summary is machine-independent
+
+
+class _Built(Exception):
+    """Stops a physics run at the diagram build, with what it was trained with."""
+
+    def __init__(self, recognizer):
+        self.recognizer = recognizer
+
+
+def _stop_at_build(recognizer, object_name, *args, **kwargs):
+    raise _Built(recognizer)
+
+
+def test_physics_trains_on_the_union_either_order(files, monkeypatch):
+    import haptic_drake.diagrams as diagrams
+
+    a, b = files
+    monkeypatch.setattr(diagrams, "build_physics_loop_diagram", _stop_at_build)
+    trained = []
+    for train in ([a, b], [b, a]):
+        with pytest.raises(_Built) as built:
+            identify_in_physics_from_files("golf_ball", train=train, budget=1,
+                                           exploration="active")
+        trained.append(built.value.recognizer)
+    _tables_equal(*trained)
+    assert set(trained[0].objects) == {TUNA, MUG, GOLF}
