@@ -4,9 +4,12 @@ the command line, a picture)."""
 
 from __future__ import annotations
 
+import copy
 import functools
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -147,8 +150,16 @@ def runner(threshold: float) -> PhysicsLoopRunner:
 
 
 @functools.cache
+def run_and_read(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
+    """One run and the contacts of its last read, taken at once: the runner is shared,
+    so its ``last_read_contacts`` later belong to whichever test ran it last."""
+    shared = runner(threshold)
+    result = shared.run(seed=seed, budget=budget, between=between)
+    return result, copy.deepcopy(shared.last_read_contacts)
+
+
 def run(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
-    return runner(threshold).run(seed=seed, budget=budget, between=between)
+    return run_and_read(between, seed, budget, threshold)[0]
 
 
 def test_diagram_names_ports_and_the_same_classes_as_replay():
@@ -184,7 +195,7 @@ def test_closed_loop_identifies_the_foam_brick():
 
 
 def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
-    result = run("reset")
+    result, contacts = run_and_read("reset")
     ring, _ = trained()
     rows = np.flatnonzero(ring.object_index == ring.objects.index(BRICK))
     for pose, relative in zip(result.object_poses, result.poses_deg):
@@ -192,7 +203,6 @@ def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
         np.testing.assert_allclose(pose[3:], 0.0, atol=1e-4)
         assert relative == pytest.approx(round(relative), abs=1e-6)  # a ring yaw
     # The last grasp (from the reset pose, at a ring yaw) is the ring's own grasp.
-    contacts = runner(SURE).last_read_contacts
     row = rows[np.argmin(np.abs((ring.yaw_deg[rows] - result.poses_deg[-1] + 180) % 360 - 180))]
     np.testing.assert_allclose(contacts.position, ring.position[row], atol=1e-9)
     np.testing.assert_allclose(contacts.normal, ring.normal[row], atol=1e-9)
@@ -261,3 +271,20 @@ def test_identify_physics_json_and_picture(tmp_path, capsys):
 def test_identify_physics_bad_flags(capsys, args, message):
     assert main(["identify", "--object", "mug", *args]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_the_live_runs_hold_in_another_order():
+    """The live tests share cached runners: run in this order (the reset and keep runs
+    before the test that reads the reset run's last contacts), they must still pass,
+    as they must in any order (``pytest -p randomly``)."""
+    here = f"{Path(__file__).resolve()}::"
+    order = ["test_physics_with_reset_is_the_replay_of_the_ring",
+             "test_keep_leaves_the_object_where_the_grasp_put_it",
+             "test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps"]
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
+         *(here + name for name in order)],
+        cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=600,
+    )
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert "3 passed" in done.stdout
