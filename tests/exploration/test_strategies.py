@@ -46,6 +46,29 @@ def test_active_rules_pick_the_separating_pose(rule):
         assert rule(np.array(belief), predictions, np.zeros(8), rng) == 5
 
 
+def pairwise(objects: int = 3) -> tuple[PosePredictions, dict[tuple[int, int], int]]:
+    """One pose per ordered pair (a, b): there a's own grasp tells a from b, and only
+    from b (the third object looks like a there); elsewhere every grasp is ambiguous."""
+    pairs = [(a, b) for a in range(objects) for b in range(objects) if a != b]
+    lik = np.full((len(pairs), objects, objects), 1.0 / objects)
+    for phi, (a, b) in enumerate(pairs):
+        lik[phi, a] = 0.9 / (objects - 1)
+        lik[phi, a, b] = 0.1
+    return PosePredictions(np.radians(np.arange(len(pairs)) * 60.0), lik), {
+        pair: phi for phi, pair in enumerate(pairs)}
+
+
+@pytest.mark.parametrize("belief", [[0.5, 0.3, 0.2], [0.5, 0.2, 0.3], [0.2, 0.5, 0.3],
+                                    [0.3, 0.5, 0.2], [0.2, 0.3, 0.5], [0.3, 0.2, 0.5]])
+def test_active_separates_the_two_most_likely_of_three(belief):
+    """Paper Eq. 7: o'' is the second most likely object, not any other; with two
+    objects the runner-up is also the least likely, so only three tell them apart."""
+    predictions, pose_of = pairwise()
+    ranked = np.argsort(belief)[::-1]
+    chosen = active(np.array(belief), predictions, np.zeros(6), np.random.default_rng(0))
+    assert chosen == pose_of[int(ranked[0]), int(ranked[1])], (belief, chosen)
+
+
 def test_expected_entropy_is_lowest_at_the_separating_pose():
     h = expected_entropy(np.array([0.5, 0.5]), constructed().likelihood)
     assert np.argmin(h) == 5 and h[5] < h[0] - 0.3
