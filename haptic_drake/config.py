@@ -11,7 +11,7 @@ unknown field, a value of the wrong type, an impossible combination caught by a
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass
 from pathlib import Path
 from typing import Dict, TypeVar
 
@@ -441,5 +441,36 @@ def _yaml_problem(err: yaml.YAMLError) -> str:
 
 
 def dump_config(config) -> str:
-    """The config as YAML text (stored next to results and in databases)."""
-    return yaml_dump_typed(config)
+    """The config as YAML text (stored next to results and in databases).
+
+    A field set to None whose default is not None (``scene.table.object_feet: null``) is
+    written as ``null``: pydrake's dump leaves it out, and loading the text back (as a
+    sweep's workers do) would bring the default back."""
+    text = yaml_dump_typed(config)
+    nulls = _nulls_dropped_by_dump(config)
+    if not nulls:
+        return text
+    data = yaml.safe_load(text)
+    for path in nulls:
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = None
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
+
+
+def _nulls_dropped_by_dump(config, path: tuple = ()) -> list[tuple]:
+    """Paths of the None fields of a dataclass tree whose defaults are not None."""
+    found = []
+    for f in fields(config) if is_dataclass(config) else ():
+        value = getattr(config, f.name)
+        if value is None:
+            default = f.default_factory() if f.default_factory is not MISSING else f.default
+            if default is not None:
+                found.append((*path, f.name))
+        elif is_dataclass(value):
+            found += _nulls_dropped_by_dump(value, (*path, f.name))
+        elif isinstance(value, dict):
+            for key, item in value.items():
+                found += _nulls_dropped_by_dump(item, (*path, f.name, key))
+    return found

@@ -19,9 +19,28 @@ from haptic_drake.sim.scene import add_grasp_scene
 
 def test_defaults_are_valid():
     GraspConfig().validate()
-    default = dump_config(GraspConfig())
-    assert dump_config(load_config(GraspConfig)) == default
-    assert dump_config(load_config(GraspConfig, text="")) == default
+    assert dump_config(load_config(GraspConfig, text="")) == dump_config(GraspConfig())
+
+
+def test_a_changed_config_round_trips_through_its_yaml():
+    """What a database records (``dump_config``) loads back as the same config: changed
+    numbers, an option turned off (``null``), an enum and one object's approach."""
+    config = GraspConfig()
+    config.cycle.hold_time = 0.125
+    config.contacts.min_force = 0.1
+    config.scene.table.object_feet = None
+    config.scene.object_resolution_hint = None
+    config.scene.plant.contact_model = "point"
+    config.scene.approaches["025_mug"].spread_deg = 10.0
+    text = dump_config(config)
+    assert text != dump_config(GraspConfig())
+    loaded = load_config(GraspConfig, text=text)
+    assert dump_config(loaded) == text
+    assert (loaded.cycle.hold_time, loaded.contacts.min_force) == (0.125, 0.1)
+    assert loaded.scene.table.object_feet is None and loaded.scene.object_resolution_hint is None
+    assert loaded.scene.plant.contact_model == "point"
+    assert loaded.scene.approaches["025_mug"] == config.scene.approaches["025_mug"]
+    assert loaded.scene.approaches["024_bowl"] == GraspConfig().scene.approaches["024_bowl"]
 
 
 def test_yaml_syntax_error_names_the_file_and_the_line(tmp_path):
