@@ -32,12 +32,6 @@ def test_reduce_keeps_strongest_patch_per_finger_and_drops_grazing():
     assert np.isnan(c.position[1]).all() and np.isnan(c.normal[1]).all()
 
 
-def test_empty_contacts_are_invalid_not_faked():
-    c = FingerContacts()
-    assert c.num_valid == 0 and np.isnan(c.position).all()
-    assert [f["valid"] for f in c.to_json()] == [False, False, False]
-
-
 def _rigid_props() -> ProximityProperties:
     props = ProximityProperties()
     AddRigidHydroelasticProperties(0.01, props)
@@ -84,11 +78,12 @@ def _touching(plant, plant_context, results) -> tuple[set, set]:
 
 
 @functools.lru_cache(maxsize=None)
-def pressed(contact_model: str, object_first: bool) -> Pressed:
+def pressed(contact_model: str, object_first: bool, apart: bool = False) -> Pressed:
     """Hand welded at the world origin, open; a free rigid box (the object) pressed 1 mm
-    into F3's proximal link, and a world-fixed block pressing on F1's proximal link (not
-    the object). ``object_first`` adds the box before the hand, so its geometry id is the
-    lower one: Drake then makes it A of a point pair (else B)."""
+    into F3's proximal link (``apart``: 0.3 m away from everything), and a world-fixed
+    block pressing on F1's proximal link (not the object). ``object_first`` adds the box
+    before the hand, so its geometry id is the lower one: Drake then makes it A of a
+    point pair (else B)."""
     builder = DiagramBuilder()
     # Live (unsampled) ports: the contact results of the configuration we set, no stepping.
     config = SceneConfig().plant
@@ -109,7 +104,8 @@ def pressed(contact_model: str, object_first: bool) -> Pressed:
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetFreeBodyPose(plant_context, probe, RigidTransform([0.0, 0.09, TOP_OF_F3 + 0.01 - 0.001]))
+    plant.SetFreeBodyPose(plant_context, probe, RigidTransform(
+        [0.0, 0.09, TOP_OF_F3 + 0.01 - 0.001 + (0.3 if apart else 0.0)]))
     contacts = extractor.GetOutputPort("contacts").Eval(extractor.GetMyContextFromRoot(context))
     results = plant.get_contact_results_output_port().Eval(plant_context)
     pairs, probe_order = _touching(plant, plant_context, results)
@@ -152,6 +148,20 @@ def test_contacts_with_anything_but_the_object_are_ignored(contact_model, object
     # ... and the extractor reports nothing for F1.
     assert not p.contacts.valid[0]
     assert np.isnan(p.contacts.position[0]).all() and p.contacts.force[0] == 0.0
+
+
+@pytest.mark.parametrize("contact_model", MODELS)
+def test_no_finger_on_the_object_gives_no_contact_not_a_faked_one(contact_model):
+    """The object out of reach (F1 still presses the fixed block): every finger is
+    reported invalid, with no position or normal and no force, in the JSON too."""
+    p = pressed(contact_model, False, apart=True)
+    assert not any("probe" in pair for pair in p.touching)
+    assert any("world" in pair for pair in p.touching)  # the fixed block is touched
+    c = p.contacts
+    assert c.num_valid == 0 and not c.valid.any()
+    assert np.isnan(c.position).all() and np.isnan(c.normal).all() and (c.force == 0).all()
+    assert [(f["valid"], f["position"], f["normal"], f["force"]) for f in c.to_json()] == [
+        (False, None, None, 0.0)] * 3
 
 
 def test_extractor_rejects_body_without_geometry():

@@ -108,9 +108,11 @@ def test_torque_switch_pure_rules():
     assert not blocked.any()
 
 
-def _closing_hand(obstacle: bool, duration: float = 0.8):
-    """Hand welded palm-up in the world, all grips closing; optionally a rigid block in
-    F3's path. Returns logged (time, q) samples and the final breakaway flags."""
+def _closing_hand(obstacle: bool, duration: float = 0.8, grip_command: float = 2.443,
+                  finger: str = "F3"):
+    """Hand welded palm-up in the world, all grips closing to ``grip_command`` (rad);
+    optionally a rigid block in F3's path. Returns logged (time, proximal, distal)
+    samples of ``finger``'s simulated joints and the final breakaway flags."""
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(SceneConfig().plant, builder)
     hand = add_barrett_hand(plant, weld_palm_to_world=True)
@@ -122,7 +124,7 @@ def _closing_hand(obstacle: bool, duration: float = 0.8):
             plant.world_body(), RigidTransform([0.0, 0.02, 0.16]), Box(0.06, 0.04, 0.04), "block", props)
     plant.Finalize()
     driver = builder.AddSystem(BarrettHandDriver(plant, hand, HandConfig()))
-    grip = builder.AddSystem(ConstantVectorSource(np.array([2.443, 2.443, 2.443, 0.0])))
+    grip = builder.AddSystem(ConstantVectorSource(np.array([grip_command] * 3 + [0.0])))
     builder.Connect(grip.get_output_port(), driver.GetInputPort("grip"))
     builder.Connect(plant.get_state_output_port(hand), driver.GetInputPort("hand_state"))
     builder.Connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(hand))
@@ -130,8 +132,8 @@ def _closing_hand(obstacle: bool, duration: float = 0.8):
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyContextFromRoot(context)
-    prox = plant.GetJointByName("F3_proximal_joint")
-    dist = plant.GetJointByName("F3_distal_joint")
+    prox = plant.GetJointByName(f"{finger}_proximal_joint")
+    dist = plant.GetJointByName(f"{finger}_distal_joint")
     samples = []
     for t in np.arange(0.05, duration + 1e-9, 0.05):
         simulator.AdvanceTo(t)
@@ -140,12 +142,26 @@ def _closing_hand(obstacle: bool, duration: float = 0.8):
     return np.array(samples), flags
 
 
-def test_free_closing_keeps_distal_at_one_third_of_proximal():
-    samples, flags = _closing_hand(obstacle=False, duration=0.6)
+@pytest.mark.parametrize("finger", barrett.FINGERS)
+def test_free_closing_keeps_distal_at_one_third_of_proximal(finger):
+    """Measured on the simulated joints, all the way to fully closed: the 1/3 coupling
+    holds while the finger moves, and it ends at the 140 deg proximal stop."""
+    samples, flags = _closing_hand(obstacle=False, duration=1.2, finger=finger)
     moving = samples[samples[:, 1] > 0.2]
-    assert len(moving) >= 5
-    np.testing.assert_allclose(moving[:, 2] / moving[:, 1], 1 / 3, atol=0.03)
+    assert len(moving) >= 15
+    np.testing.assert_allclose(moving[:, 2] / moving[:, 1], 1 / 3, atol=0.005)
+    np.testing.assert_allclose(samples[-1, 1:], [math.radians(140), math.radians(140) / 3],
+                               atol=3e-3)
     assert not flags.any()
+
+
+def test_a_grip_command_past_the_stops_leaves_the_joints_within_their_limits():
+    """The simulated joints stay inside the fact sheet's range however far the grip is
+    commanded (the proximal at 140 deg, the distal at a third of it, under its 48 deg)."""
+    samples, _ = _closing_hand(obstacle=False, duration=1.2, grip_command=4.0)
+    assert np.all(samples[:, 1] <= barrett.PROXIMAL_LIMIT + 1e-3)
+    assert np.all((samples[:, 2] >= 0.0) & (samples[:, 2] <= barrett.DISTAL_LIMIT + 1e-3))
+    np.testing.assert_allclose(samples[-1, 1], barrett.PROXIMAL_LIMIT, atol=3e-3)
 
 
 def test_breakaway_when_proximal_is_blocked():
@@ -225,8 +241,6 @@ def test_torque_switch_targets_always_within_joint_limits(motor, theta_b, blocke
     prox, dist = finger_targets(np.array(motor), np.array(blocked), np.array(theta_b))
     assert np.all((0 <= prox) & (prox <= barrett.PROXIMAL_LIMIT))
     assert np.all((0 <= dist) & (dist <= barrett.DISTAL_LIMIT))
-    free = ~np.array(blocked) & (np.array(motor) >= 0) & (np.array(motor) <= barrett.PROXIMAL_LIMIT)
-    np.testing.assert_allclose(dist[free], np.minimum(prox[free] / 3, barrett.DISTAL_LIMIT))
 
 
 # ----------------------------------------------------------------- the hand in your own diagram

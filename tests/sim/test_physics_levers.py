@@ -1,8 +1,8 @@
 """The speed-up levers of issue 10, now the defaults (compliant feet under rigid objects,
 a 10 mm hint on compliant objects, the read at 0.6875 s), and the rigid table with feet
-left as an option. Each must keep the physics right: objects at rest stay at rest, and
-grasps still touch with three fingers on the object's surface, converged when the step
-is halved."""
+left as an option. Each must keep the physics right: objects at rest stay at rest, the
+read sees the settled grasp, and grasps still touch with three fingers on the object's
+surface, converged when the step is halved."""
 
 from __future__ import annotations
 
@@ -14,16 +14,16 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from haptic_drake.config import FeetConfig, GraspConfig, SceneConfig, dump_config
-from haptic_drake.contact_types import GraspPose
+from haptic_drake.config import GraspConfig, SceneConfig
+from haptic_drake.contact_types import FingerContacts, GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 from haptic_drake.sim.scene import FOOT_PREFIX, add_grasp_scene, object_pose
 from tests.support import surface
 
 
 def fast_config(step_scale: float = 1.0, rigid_table: bool = False) -> GraspConfig:
-    """The default config (the levers of benchmarks/README.md are its defaults, checked
-    below), optionally on the rigid table or with the step scaled."""
+    """The default config (the levers of benchmarks/README.md are its defaults, each
+    measured below), optionally on the rigid table or with the step scaled."""
     config = GraspConfig()
     if rigid_table:
         config.scene.table.hydroelastic_modulus = math.inf
@@ -52,14 +52,33 @@ def settle(object_name: str, scene_config: SceneConfig, seconds: float = 0.25):
     return plant.EvalBodyPoseInWorld(plant_context, scene.object_body), sorted(pairs)
 
 
-def test_the_measured_levers_are_the_defaults():
-    """benchmarks/README.md: feet on the compliant table, a 10 mm hint on compliant
-    objects and the read at 0.6875 s, 1.84x with every grasp converged."""
-    config = GraspConfig()
-    assert config.scene.table.object_feet == FeetConfig() and not config.scene.table.rigid
-    assert config.scene.object_resolution_hint == 0.01 and config.scene.hand_resolution_hint is None
-    assert config.cycle.read_time == 0.6875
-    assert "object_feet" in dump_config(config)  # what the databases record
+def _contact_change(a, b) -> tuple[float, float]:
+    """Largest move of a finger's contact between two grasps: mm, deg."""
+    mm = np.max(np.linalg.norm(a.position - b.position, axis=1)) * 1000
+    cos = np.clip(np.sum(a.normal * b.normal, axis=1), -1.0, 1.0)
+    return mm, np.max(np.degrees(np.arccos(cos)))
+
+
+def test_the_default_read_sees_the_settled_grasp():
+    """The read lever (0.6875 s, was 0.875 s): the grasp has settled by then, its
+    contacts within 1 mm / 2 deg of the later read (benchmarks/README.md: 0.4 mm / 0.9
+    deg on the foam brick), while a read at 0.625 s is still closing (3-7 mm off)."""
+    pose = GraspPose(yaw_deg=135.0)
+
+    def read_with(**cycle) -> FingerContacts:
+        config = GraspConfig()
+        for name, value in cycle.items():
+            setattr(config.cycle, name, value)
+        outcome = GraspRunner("061_foam_brick", config).run(pose, full_cycle=False)
+        assert outcome.status == "ok", outcome.reason
+        return outcome.contacts
+
+    default, late = read_with(), read_with(hold_time=0.25)
+    early = read_with(close_time=0.5625)
+    assert GraspConfig().cycle.read_time == 0.6875
+    mm, deg = _contact_change(default, late)
+    assert mm < 1.0 and deg < 2.0, (mm, deg)
+    assert _contact_change(early, late)[0] > 3.0
 
 
 @pytest.mark.parametrize("rigid_table", [False, True])
