@@ -5,8 +5,9 @@ recognition against replay on the same settings.
     nice python benchmarks/bench_closed_loop.py --trials --seeds 5 --between shuffle
 
 ``--timing``: per object, the median wall time of (a) the plain grasp cycle
-(``GraspRunner.run``, 1.25 s simulated, as benchmarks/bench_grasp.py), (b) one cycle of
-the loop without recognition (GraspCycler + hand + extractor fed a constant yaw:
+(``GraspRunner.run``: the cycle's ``duration`` simulated, as benchmarks/bench_grasp.py),
+(b) one cycle of the loop (its ``LoopTiming.period``; the header prints both figures,
+taken from the configs) without recognition (GraspCycler + hand + extractor fed a constant yaw:
 what the physics of back-to-back grasps costs) and (c) one grasp of the full closed loop
 (the same plus PPFClassifier, ExplorationController, the yaw sensor and the runner's
 monitor), all interleaved in one process so that they share the machine's load.
@@ -52,7 +53,7 @@ from haptic_drake.diagrams import (
 from haptic_drake.exploration import ExplorationController
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.sim import ContactExtractor
-from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, LoopTiming, turn_lift
 from haptic_drake.sim.grasp import GraspRunner
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.pose_sensor import ObjectYawSensor
@@ -151,9 +152,12 @@ def timing(objects: str, grasps: int, train: list[Path]) -> None:
     dbs = [load(p, check=False) for p in train]
     config = RecognitionConfig()
     recognizer, _, yaws = train_recognition(dbs, config, "passive", 0.999)
+    cycle = GraspConfig().cycle
+    period = LoopTiming(LoopCycleConfig(), cycle).period
     print("Median per grasp, wall s and (CPU s of this process, robust to the machine's "
-          "load). plain: GraspRunner.run, 1.25 s simulated; physics only: one loop cycle "
-          "without recognition, 1.5625 s simulated; closed: one grasp of the closed loop, from one classifier update to the next (1.5625 s simulated).\n")
+          f"load). plain: GraspRunner.run, {cycle.duration:g} s simulated; physics only: one "
+          f"loop cycle without recognition, {period:g} s simulated; closed: one grasp of the "
+          f"closed loop, from one classifier update to the next ({period:g} s simulated).\n")
     print("| object | plain wall (CPU) | physics only wall (CPU) | closed wall (CPU) | "
           "closed / plain, wall (CPU) | closed / physics only, wall (CPU) |")
     print("|---|---|---|---|---|---|")

@@ -26,7 +26,7 @@ examples:
 
 Training defaults to the committed ring and jittered-ring databases; --replay (the grasps
 to recognise) defaults to the first training database. --physics grasps the object live
-instead (about 1.6 s of simulated time and 1-3 s of wall time per grasp; progress on
+instead (1.375 s of simulated time and 1-3 s of wall time per grasp; progress on
 stderr, one line per grasp, except when --json goes to a pipe). Exit status: 0 decided,
 1 the budget ran out before any belief passed the threshold, 2 bad input.
 """

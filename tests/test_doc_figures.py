@@ -1,0 +1,64 @@
+"""Figures the docs state about the closed loop's timing, checked against the code that
+makes them (``LoopTiming``, the grasp cycle, the classifier's delay): a changed schedule
+fails here until the docs say the new numbers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from haptic_drake.config import GraspConfig
+from haptic_drake.diagrams import CLASSIFY_DELAY
+from haptic_drake.sim.cycle import LoopCycleConfig, LoopTiming
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = GraspConfig()
+CYCLE, LOOP = CONFIG.cycle, LoopCycleConfig()
+TIMING = LoopTiming(LOOP, CYCLE)
+
+
+def s(x: float) -> str:
+    """A time as the docs write it (every one is a short binary fraction)."""
+    return f"{x:.10g}"
+
+
+def in_64ths(x: float) -> str:
+    assert abs(x * 64 - round(x * 64)) < 1e-12, x
+    return f"{round(x * 64)}/64"
+
+
+def _expected() -> dict[str, list[str]]:
+    period, duration = TIMING.period, CYCLE.duration
+    after_read = CYCLE.release_time + CYCLE.retreat_time  # the cycle's own opening time
+    most_closed = 1.63  # rad, the foam brick's motors at the read (measured, see the doc)
+    return {
+        "docs/closed_loop.md": [
+            f"cycle k, `T = {s(period)} s`",
+            f"| k T + {in_64ths(TIMING.first_latch - LOOP.choose_lead)} | ExplorationController",
+            f"| k T + {in_64ths(TIMING.first_latch)} | GraspCycler (discrete update)",
+            f"| latch + 0 ... {in_64ths(LOOP.turn_time)} | | **turn**",
+            f"| latch + {in_64ths(LOOP.turn_time)} ... {in_64ths(TIMING.grasp_start)} | | **descend**",
+            f"| latch + {in_64ths(TIMING.grasp_start)} ... + {s(duration)} more | | **the grasp "
+            f"cycle**: approach, close, hold, read at {s(CYCLE.read_time)} s into it",
+            f"| k T + {s(TIMING.first_latch + TIMING.read)} | GraspCycler (unrestricted update)",
+            f"| k T + {s(TIMING.first_latch + TIMING.read + CLASSIFY_DELAY)} | PPFClassifier",
+            f"| k T + {s(TIMING.first_latch + TIMING.rise_start)} ... (k + 1) T | | **rise**",
+            f"waits there ({in_64ths(2 * LOOP.choose_lead)} s)",
+            f"Why {s(period)} s and not the cycle's {s(duration)} s",
+            f"{most_closed / CONFIG.scene.hand.finger_speed:.3f} s after the read, where the "
+            f"cycle's release and retreat give {s(after_read)} s",
+            f"the loop gives {s(period - CYCLE.read_time)} s",
+            f"simulates {s(period - duration)} s ({round(100 * (period / duration - 1))} %) "
+            "more than a plain cycle",
+        ],
+        "README.md": [f"loop cycle ({s(period)} s simulated"],
+        "haptic_drake/cli/identify.py": [f"({s(period)} s of simulated time"],
+    }
+
+
+@pytest.mark.parametrize("doc", sorted(_expected()))
+def test_the_loop_timing_the_docs_state_is_the_codes(doc):
+    text = " ".join((REPO / doc).read_text().split())
+    missing = [want for want in _expected()[doc] if " ".join(want.split()) not in text]
+    assert not missing, f"{doc} should say: {missing}"
