@@ -123,12 +123,30 @@ def run_identify(args: argparse.Namespace) -> int:
     return 0 if trial.decided else 1
 
 
+def belief_columns(objects: Any) -> list[str]:
+    """Column headings: each object's catalogue alias, whole and unique (the YCB names
+    cut to ten letters were not: both stacking cups were "cups"); a name the catalogue
+    does not know stands as it is."""
+    from haptic_drake.catalog import resolve_object
+    from haptic_drake.errors import UnknownObjectError
+
+    names = []
+    for name in objects:
+        try:
+            names.append(resolve_object(name).alias)
+        except UnknownObjectError:
+            names.append(name)
+    return names
+
+
 def format_trial(trial: Any, threshold: float) -> str:
     """The belief after each grasp as a compact table, then the decision."""
-    short = [o.split("_", 1)[1][:10] for o in trial.objects]
-    lines = [f"{'grasp':>5} {'yaw':>7}  " + " ".join(f"{s:>10}" for s in short)]
+    names = belief_columns(trial.objects)
+    widths = [max(10, len(n)) for n in names]
+    lines = [f"{'grasp':>5} {'yaw':>7}  " + " ".join(f"{n:>{w}}" for n, w in zip(names, widths))]
     for g, (yaw, belief) in enumerate(zip(trial.poses_deg, trial.beliefs), start=1):
-        lines.append(f"{g:>5} {yaw:7.2f}  " + " ".join(f"{b:10.4f}" for b in belief))
+        lines.append(f"{g:>5} {yaw:7.2f}  "
+                     + " ".join(f"{b:{w}.4f}" for b, w in zip(belief, widths)))
     if trial.decided:
         verdict = "correct" if trial.correct else f"WRONG, it was {trial.object}"
         lines.append(f"decision: {trial.decided_object} after {trial.grasps} grasps "

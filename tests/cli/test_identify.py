@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -53,8 +54,30 @@ def test_same_seed_same_output(capsys):
 def test_table_output(capsys):
     assert main(["identify", "--object", "bowl", "--train", RING]) == 0
     out = capsys.readouterr().out
-    assert out.splitlines()[0].split()[:3] == ["grasp", "yaw", "tuna_fish_"]
+    assert out.splitlines()[0].split() == ["grasp", "yaw", "tuna_can", "mug", "bowl",
+                                           "baseball", "foam_brick"]
     assert "decision: 024_bowl after" in out and "correct" in out
+
+
+def test_table_heads_every_object_by_its_own_name():
+    """The two stacking cups were both headed "cups"; the catalogue aliases are unique,
+    and a long one widens its column instead of being cut."""
+    from types import SimpleNamespace
+
+    from haptic_drake.catalog import resolve_objects
+    from haptic_drake.cli.identify import format_trial
+
+    objects = [o.ycb_id for o in resolve_objects("ycb20")]
+    belief = np.full(len(objects), 1.0 / len(objects))
+    trial = SimpleNamespace(objects=objects, poses_deg=[12.0], beliefs=[belief], decided=False,
+                            grasps=1)
+    header, row, _ = format_trial(trial, 0.99).splitlines()
+    names = header.split()[2:]
+    assert len(set(names)) == len(names) == 20 and {"cup_a", "cup_j"} <= set(names)
+    assert "tomato_soup_can" in names
+    # Every belief stands right-aligned under its own heading.
+    ends = [[m.end() for m in re.finditer(r"\S+", line)][2:] for line in (header, row)]
+    assert ends[0] == ends[1]
 
 
 def test_budget_out_exits_1(capsys):
