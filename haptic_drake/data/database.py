@@ -441,9 +441,23 @@ def load(
     return db
 
 
+def _installed_copy_hint(path: Path) -> str:
+    """For a missing relative ``data/NAME`` that names a committed database (the README's
+    paths, relative to the checkout's root): where the installed copy is."""
+    from haptic_drake.data.defaults import default_path
+
+    if path.is_absolute() or path.parts[:1] != ("data",) or len(path.parts) != 2:
+        return ""
+    installed = default_path(path.name)
+    if not installed.is_file():
+        return ""
+    return (f" in {Path.cwd()} (data/ paths are relative to the repository's root); "
+            f"the committed database is installed at {installed}")
+
+
 def _read_npz(path: Path) -> dict[str, np.ndarray]:
     if not path.exists():
-        raise GraspDatabaseError(f"{path}: no such file")
+        raise GraspDatabaseError(f"{path}: no such file{_installed_copy_hint(path)}")
     if not path.is_file():
         raise GraspDatabaseError(f"{path}: not a file")
     try:

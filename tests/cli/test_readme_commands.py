@@ -115,3 +115,22 @@ def test_readme_command_runs(argv, scratch):
     )
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.strip()
+
+
+def test_a_readme_data_path_outside_the_checkout_names_the_installed_copy(tmp_path, monkeypatch,
+                                                                          capsys):
+    """The README's ``data/...`` paths are relative to the repository's root: from any
+    other folder the error says so and where the same database is installed."""
+    from haptic_drake.cli import main
+    from haptic_drake.data.defaults import RING, default_path
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["db", "info", f"data/{RING}"]) == 2
+    err = capsys.readouterr().err
+    assert "relative to the repository's root" in err and str(default_path(RING)) in err
+    assert main(["identify", "--object", "mug", "--train", f"data/{RING}"]) == 2
+    assert str(default_path(RING)) in capsys.readouterr().err
+    assert main(["db", "info", str(default_path(RING))]) == 0
+    # Any other missing file keeps the plain message.
+    assert main(["db", "info", "data/mine.npz"]) == 2
+    assert capsys.readouterr().err.strip().endswith("data/mine.npz: no such file")
