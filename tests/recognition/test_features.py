@@ -128,6 +128,19 @@ def test_noise_has_the_configured_size_and_comes_from_the_generator():
     np.testing.assert_array_equal(p, again)
 
 
+def test_noise_on_the_contacts_keeps_each_sample_a_grasp():
+    """docs/recognition.md: the noise perturbs contacts, not features (the paper's
+    way), so a sample's features come from one set of three noisy contacts: its pair
+    distances close a triangle, and a distance varies by sqrt(2) x the position noise
+    (both ends move)."""
+    noise = NoiseConfig(position_mm=2.0, normal_deg=5.0, samples=20000)
+    p, n = sample_noisy_contacts(POSITION, NORMAL, noise, np.random.default_rng(2))
+    f = pair_features(p, n)  # pairs F1-F2, F1-F3, F2-F3
+    d12, d13, d23 = f[..., 0, 0], f[..., 1, 0], f[..., 2, 0]
+    assert np.all(d12 + d23 >= d13) and np.all(d12 + d13 >= d23) and np.all(d13 + d23 >= d12)
+    assert np.std(d12) == pytest.approx(math.sqrt(2) * 2e-3, rel=0.05)
+
+
 def test_bad_feature_config_is_named():
     with pytest.raises(ConfigError, match="unknown method 'PPN'.*PN, P, triangle"):
         FeatureConfig(method="PPN").validate()
