@@ -8,8 +8,6 @@ import copy
 import functools
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -219,6 +217,16 @@ def test_physics_with_reset_is_the_replay_of_the_ring():
     np.testing.assert_allclose(live.beliefs, recorded.beliefs, rtol=1e-9, atol=1e-12)
 
 
+def test_the_reset_test_holds_after_other_runs_on_its_runner():
+    """The live tests share cached runners and run in any order (``pytest -p randomly``):
+    after other runs on the same runner (here keep and a fresh shuffle), the reset test
+    still sees its own run's contacts (it read the runner's latest, 0.72 mm off)."""
+    run("reset")  # cached: the test below reuses it ...
+    run("keep")  # ... after these other runs on the same runner
+    runner(SURE).run(seed=5, budget=1, between="shuffle")
+    test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps()
+
+
 def test_keep_leaves_the_object_where_the_grasp_put_it():
     first, second = run("keep").object_poses
     np.testing.assert_allclose(first, 0.0, atol=2e-5)  # starts nominal
@@ -271,20 +279,3 @@ def test_identify_physics_json_and_picture(tmp_path, capsys):
 def test_identify_physics_bad_flags(capsys, args, message):
     assert main(["identify", "--object", "mug", *args]) == 2
     assert message in capsys.readouterr().err
-
-
-def test_the_live_runs_hold_in_another_order():
-    """The live tests share cached runners: run in this order (the reset and keep runs
-    before the test that reads the reset run's last contacts), they must still pass,
-    as they must in any order (``pytest -p randomly``)."""
-    here = f"{Path(__file__).resolve()}::"
-    order = ["test_physics_with_reset_is_the_replay_of_the_ring",
-             "test_keep_leaves_the_object_where_the_grasp_put_it",
-             "test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps"]
-    done = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
-         *(here + name for name in order)],
-        cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=600,
-    )
-    assert done.returncode == 0, done.stdout[-3000:]
-    assert "3 passed" in done.stdout
