@@ -4,6 +4,7 @@ the command line, a picture)."""
 
 from __future__ import annotations
 
+import copy
 import functools
 import json
 import math
@@ -147,8 +148,16 @@ def runner(threshold: float) -> PhysicsLoopRunner:
 
 
 @functools.cache
+def run_and_read(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
+    """One run and the contacts of its last read, taken at once: the runner is shared,
+    so its ``last_read_contacts`` later belong to whichever test ran it last."""
+    shared = runner(threshold)
+    result = shared.run(seed=seed, budget=budget, between=between)
+    return result, copy.deepcopy(shared.last_read_contacts)
+
+
 def run(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
-    return runner(threshold).run(seed=seed, budget=budget, between=between)
+    return run_and_read(between, seed, budget, threshold)[0]
 
 
 def test_diagram_names_ports_and_the_same_classes_as_replay():
@@ -184,7 +193,7 @@ def test_closed_loop_identifies_the_foam_brick():
 
 
 def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
-    result = run("reset")
+    result, contacts = run_and_read("reset")
     ring, _ = trained()
     rows = np.flatnonzero(ring.object_index == ring.objects.index(BRICK))
     for pose, relative in zip(result.object_poses, result.poses_deg):
@@ -192,7 +201,6 @@ def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
         np.testing.assert_allclose(pose[3:], 0.0, atol=1e-4)
         assert relative == pytest.approx(round(relative), abs=1e-6)  # a ring yaw
     # The last grasp (from the reset pose, at a ring yaw) is the ring's own grasp.
-    contacts = runner(SURE).last_read_contacts
     row = rows[np.argmin(np.abs((ring.yaw_deg[rows] - result.poses_deg[-1] + 180) % 360 - 180))]
     np.testing.assert_allclose(contacts.position, ring.position[row], atol=1e-9)
     np.testing.assert_allclose(contacts.normal, ring.normal[row], atol=1e-9)
@@ -207,6 +215,16 @@ def test_physics_with_reset_is_the_replay_of_the_ring():
     recorded = replay.run(BRICK, seed=0, budget=2)
     np.testing.assert_allclose(live.poses_deg, recorded.poses_deg, atol=1e-6)
     np.testing.assert_allclose(live.beliefs, recorded.beliefs, rtol=1e-9, atol=1e-12)
+
+
+def test_the_reset_test_holds_after_other_runs_on_its_runner():
+    """The live tests share cached runners and run in any order (``pytest -p randomly``):
+    after other runs on the same runner (here keep and a fresh shuffle), the reset test
+    still sees its own run's contacts (it read the runner's latest, 0.72 mm off)."""
+    run("reset")  # cached: the test below reuses it ...
+    run("keep")  # ... after these other runs on the same runner
+    runner(SURE).run(seed=5, budget=1, between="shuffle")
+    test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps()
 
 
 def test_keep_leaves_the_object_where_the_grasp_put_it():
