@@ -1,7 +1,9 @@
 """The ``collect`` verb: the grasp sweep that writes a grasp database.
 
-Exit codes: 0 done; 1 the sweep could not finish (finished chunks kept: rerun with
-``--resume``) or every grasp failed; 2 bad input (raised as a
+Exit codes: 0 done; 1 the sweep could not finish (finished grasps kept: rerun with
+``--resume``; a full disk too), a grasp function's bug (its traceback), or every grasp
+failed; 2 bad input (an existing OUT without ``--force``, a sweep already running on OUT,
+... raised as a
 :class:`~haptic_drake.errors.HapticDrakeError`, reported by ``haptic_drake.cli.main``
 before any grasp runs); 130 interrupted.
 """
@@ -9,6 +11,7 @@ before any grasp runs); 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -25,8 +28,10 @@ examples:
   haptic-drake collect ... --resume                  # finish an interrupted sweep
   haptic-drake collect ... --scheduler tcp://host:8786   # run on a Dask cluster
 
-Finished chunks are kept in OUT.parts/ until the sweep completes; after an interruption
-or a crash, rerun the same command with --resume. The database format is described in
+Every finished grasp is kept in OUT.parts/ until the sweep completes; after an
+interruption, a kill or a crash, rerun the same command with --resume. An existing OUT
+is replaced only with --force; a second collect on the same OUT while one runs is
+refused (OUT.parts/lock names the running one). The database format is described in
 docs/database.md.
 
 exit status: 0 done; 1 the sweep could not finish (use --resume) or every grasp failed;
@@ -70,6 +75,11 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--resume",
         action="store_true",
         help="finish an interrupted sweep with the same settings, skipping finished chunks",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace OUT if it exists (without it, an existing file is never overwritten)",
     )
     p.add_argument(
         "--scheduler",
@@ -185,16 +195,28 @@ def run_collect(args: argparse.Namespace) -> int:
             config=config,
             chunk_size=args.chunk_size,
             progress=not args.no_progress,
+            force=args.force,
         )
     except KeyboardInterrupt:
         parts = sweep.parts_dir(args.out)
         kept = (
-            f"finished chunks are kept in {parts}. Rerun with --resume to finish."
+            f"finished grasps are kept in {parts}. Rerun with --resume to finish."
             if parts.is_dir()
-            else "no chunk had finished."
+            else "no grasp had finished."
         )
         _error(f"interrupted; {kept}")
         return 130
+    except OSError as e:
+        if e.errno != errno.ENOSPC:
+            raise
+        parts = sweep.parts_dir(args.out)
+        kept = (f"; finished grasps are kept in {parts}: free some space and rerun with "
+                "--resume" if parts.is_dir() else "")
+        what = str(e.strerror)
+        if e.filename is not None and str(e.filename) not in what:
+            what += f": {e.filename}"
+        _error(f"{what}{kept}")  # one line; a database's save names the space it needs
+        return 1
     except sweep.SweepError as e:
         if isinstance(e, HapticDrakeError):  # ResumeError: bad input, reported by main
             raise

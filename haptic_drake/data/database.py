@@ -52,10 +52,12 @@ config. The sweep that writes databases is :mod:`haptic_drake.data.sweep`. See
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import json
 import math
 import os
+import shutil
 import zipfile
 import zlib
 from collections.abc import Iterable, Sequence
@@ -129,6 +131,19 @@ CSV_COLUMNS: tuple[str, ...] = (
 
 class GraspDatabaseError(HapticDrakeError):
     """A database file that cannot be used, with a message naming the file and the problem."""
+
+
+def _disk_full(path: Path, needed: int) -> OSError:
+    """One ENOSPC error naming the file, the space it needs at most and the space free."""
+    try:
+        free = f"{shutil.disk_usage(path.parent).free / 1e6:.1f} MB free"
+    except OSError:
+        free = "free space unknown"
+    message = (
+        f"no space left on the device to write {path}: it needs up to "
+        f"{needed / 1e6:.1f} MB (uncompressed), {free}"
+    )
+    return OSError(errno.ENOSPC, message, str(path))
 
 
 def check_output_file(path: str | os.PathLike) -> Path:
@@ -300,7 +315,12 @@ class GraspDatabase:
             arrays[name] = np.asarray(getattr(self, name))
         arrays["reason"] = arrays["reason"].astype(str)
         arrays["status"] = arrays["status"].astype(str)
-        return atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
+        try:
+            return atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
+        except OSError as e:
+            if e.errno != errno.ENOSPC:
+                raise
+            raise _disk_full(path, sum(a.nbytes for a in arrays.values())) from None
 
     def _check_shapes(self) -> None:
         n = len(self)

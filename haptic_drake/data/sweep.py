@@ -1,23 +1,30 @@
 """The grasp sweep: every object x pose, in chunks, on any ``concurrent.futures.Executor``.
 
-Each finished chunk is saved at once (atomically) under ``<out>.parts/``, so an
-interrupted sweep resumes without redoing finished grasps, and the final file appears
-only complete. Work goes to local spawned processes, to this process, or to any executor
-(a Dask ``Client.get_executor()``); workers only compute, this process writes every file.
+Each finished grasp is saved at once (atomically) under ``<out>.parts/grasps/``, and
+gathered into one file per chunk under ``<out>.parts/`` when its chunk is whole, so an
+interrupted or killed sweep resumes without redoing finished grasps, and the final file
+appears only complete. Work goes to local spawned processes, to this process, or to any
+executor (a Dask ``Client.get_executor()``), one grasp per task; workers only compute,
+this process writes every file. One sweep at a time may write an output: the parts
+folder is locked (:mod:`haptic_drake.data.lock`).
 
 Everything a user can get wrong (objects, pose set, config, grasp function, output path,
-the state of an earlier sweep) is checked before the first grasp runs.
+an existing output, a sweep already running on it, the state of an earlier sweep) is
+checked before the first grasp runs. A grasp whose simulation fails is data
+(``sim_failure``); any other exception in a grasp is a bug and stops the sweep with its
+traceback (:mod:`haptic_drake.failures`).
 """
 
 from __future__ import annotations
 
+import errno
 import functools
 import inspect
 import os
 import shutil
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, Future, as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -41,13 +48,16 @@ from haptic_drake.data.database import (
     check_output_file,
     load,
 )
+from haptic_drake.data.lock import folder_lock
 from haptic_drake.data.poses import PoseSet, parse_pose_set
-from haptic_drake.errors import HapticDrakeError, UsageError
+from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError
 from haptic_drake.executors import executor_for
+from haptic_drake.failures import is_simulation_failure
 
 DEFAULT_CHUNK_SIZE = 20
-"""Grasps per chunk: small enough that a crash loses little, large enough to amortise
-scheduling (a physics grasp takes ~1 s)."""
+"""Grasps per chunk file: the unit of files in the parts folder (and of ``--resume``'s
+settings check). Grasps are sent and saved one by one, so a crash loses only the grasps
+in progress whatever the chunk size."""
 MAX_REASON_CHARS = 300
 """Reasons are truncated: fixed-width unicode arrays cost 4 bytes x longest x rows."""
 
@@ -60,7 +70,7 @@ and git revision may move on: they do not change the numbers)."""
 
 
 class SweepError(RuntimeError):
-    """A sweep that could not finish; finished chunks are kept for ``resume=True``."""
+    """A sweep that could not finish; finished grasps are kept for ``resume=True``."""
 
 
 class ResumeError(SweepError, HapticDrakeError):
@@ -211,17 +221,25 @@ def _failure(object_id: str, pose: GraspPose, error: BaseException) -> GraspOutc
     return GraspOutcome(object_id, pose, FingerContacts(), "sim_failure", reason)
 
 
+GRASP_BUG_NOTE = "haptic-drake: raised by the grasp function"
+"""How an exception that a grasp function raised (a bug, not data) is marked, in a note
+that survives the trip back from a worker process; the sweep re-raises it as it is."""
+
+
 def run_chunk(
     object_id: str,
     poses: list[GraspPose],
     config_yaml: str | None,
     grasp_fn: GraspFn = drake_grasp,
 ) -> ChunkResult:
-    """Run one chunk of grasps in this process (the unit of work sent to executors).
+    """Run grasps of one object in this process (the unit of work sent to executors).
 
-    A grasp that raises is recorded as ``sim_failure`` with the exception text; only a
-    :class:`GraspSetupError` (nothing could run), a :class:`GraspFunctionError` (the
-    function broke its contract) or a BaseException such as KeyboardInterrupt escapes.
+    A grasp whose simulation fails (Drake's solver gives up, or the function raises
+    :class:`~haptic_drake.failures.SimulationFailure`) is recorded as ``sim_failure`` with
+    the exception text. Any other exception is a bug and escapes with its traceback (a
+    note names the grasp), as do a :class:`GraspSetupError` (nothing could run), a
+    :class:`GraspFunctionError` (the function broke its contract) and a BaseException
+    such as KeyboardInterrupt.
     """
     outcomes = []
     for pose in poses:
@@ -230,6 +248,13 @@ def run_chunk(
         except GraspSetupError:
             raise
         except Exception as e:
+            if not is_simulation_failure(e):
+                e.add_note(
+                    f"{GRASP_BUG_NOTE} {provenance.function_name(grasp_fn)} for {object_id} "
+                    f"at yaw {pose.yaw_deg:g} deg (only the simulator's own failures are "
+                    "recorded as sim_failure; anything else is a bug and stops the sweep)"
+                )
+                raise
             outcomes.append(_failure(object_id, pose, e))
             continue
         outcomes.append(_checked_outcome(object_id, pose, result))
@@ -238,6 +263,10 @@ def run_chunk(
     hashes = provenance.hashes_digest(
         provenance.object_model_hashes(provenance.installed_model_hashes(), [object_id]))
     return ChunkResult(outcomes, provenance.drake_version(), hashes)
+
+
+def _is_grasp_bug(error: BaseException) -> bool:
+    return any(str(n).startswith(GRASP_BUG_NOTE) for n in getattr(error, "__notes__", ()))
 
 
 # --------------------------------------------------------------------------- plan and resume
@@ -256,6 +285,10 @@ class _Chunk:
     def filename(self) -> str:
         return f"{self.object_index:03d}-{self.object_id}-{self.chunk_index:05d}.npz"
 
+    def grasp_filename(self, pose_index: int) -> str:
+        """The file of one finished grasp of this chunk, kept until the chunk is whole."""
+        return f"{self.filename[:-4]}.{pose_index:06d}.npz"
+
     @property
     def part_metadata(self) -> dict[str, Any]:
         return {
@@ -265,6 +298,10 @@ class _Chunk:
             "stop": self.stop,
             "chunk_size": self.chunk_size,
         }
+
+
+GRASPS_DIR = "grasps"
+"""Subfolder of the parts folder holding the finished grasps of chunks not yet whole."""
 
 
 def parts_dir(out: str | os.PathLike) -> Path:
@@ -281,36 +318,97 @@ def _plan(objects: Sequence[str], num_poses: int, chunk_size: int) -> list[_Chun
     ]
 
 
+def _describe_part(part: dict[str, Any]) -> str:
+    start, stop = part.get("start"), part.get("stop")
+    poses = f"poses {start}-{stop - 1}" if isinstance(start, int) and isinstance(stop, int) else "?"
+    return f"{part.get('object')} chunk {part.get('chunk')}, {poses}, chunk size {part.get('chunk_size')}"
+
+
+def _chunking_mismatch(
+    path: Path, found: dict[str, Any], chunk: _Chunk | None, plan: list[_Chunk]
+) -> str | None:
+    """What differs between a saved part's chunk and this sweep's plan (None: nothing)."""
+    expected = None if chunk is None else chunk.part_metadata
+    if expected is not None and {k: found.get(k) for k in expected} == expected:
+        return None
+    size = plan[0].chunk_size
+    if found.get("chunk_size") != size:
+        return f"other chunking (chunk size {found.get('chunk_size')}, now {size})"
+    if expected is None:
+        return (
+            f"other chunking ({path.name} holds {_describe_part(found)}, which is no chunk of "
+            f"this sweep; its chunks are {plan[0].filename} to {plan[-1].filename})"
+        )
+    return (
+        f"other chunking ({path.name} holds {_describe_part(found)}; "
+        f"this sweep's chunk of that name is {_describe_part(expected)})"
+    )
+
+
 def _load_finished(
     parts: Path, plan: list[_Chunk], meta: dict[str, Any]
-) -> dict[_Chunk, GraspDatabase]:
-    """Finished chunks of an earlier run, refusing any made with other settings."""
-    for stale in parts.glob(".*.tmp"):  # a write that was interrupted: never a finished chunk
-        stale.unlink(missing_ok=True)
+) -> tuple[dict[_Chunk, GraspDatabase], dict[_Chunk, dict[int, GraspDatabase]]]:
+    """Finished chunks and the finished grasps of unfinished chunks of an earlier run,
+    refusing any made with other settings."""
+    grasps_dir = parts / GRASPS_DIR
+    for folder in (parts, grasps_dir):  # an interrupted write: never a finished part
+        for stale in folder.glob(".*.tmp"):
+            stale.unlink(missing_ok=True)
     by_name = {c.filename: c for c in plan}
     done: dict[_Chunk, GraspDatabase] = {}
-    for path in sorted(parts.glob("*.npz")):
+    partial: dict[_Chunk, dict[int, GraspDatabase]] = {}
+
+    def read(path: Path) -> tuple[GraspDatabase, dict[str, Any]] | None:
         try:
             part = load(path, check=False)
         except GraspDatabaseError as e:
-            warnings.warn(f"redoing unreadable chunk {path}: {e}", stacklevel=3)
+            warnings.warn(f"redoing unreadable chunk {path}: {e}", stacklevel=4)
             path.unlink(missing_ok=True)
-            continue
+            return None
+        return part, (part.metadata.get("part") or {})
+
+    def refuse_if_other(path: Path, part: GraspDatabase, found: dict[str, Any],
+                        chunk: _Chunk | None) -> None:
         problems = provenance.describe_mismatch(part.metadata, meta, RESUME_KEYS)
-        chunk = by_name.get(path.name)
-        found = part.metadata.get("part") or {}
-        if chunk is None or found != chunk.part_metadata:
-            problems.append(
-                f"other chunking (chunk size {found.get('chunk_size')}, now {plan[0].chunk_size})"
-            )
+        chunking = _chunking_mismatch(path, found, chunk, plan)
+        if chunking is not None:
+            problems.append(chunking)
         if problems:
             raise ResumeError(
                 f"cannot resume: {path} was collected with "
                 + "; ".join(problems)
                 + f". Resume with the original settings, or delete {parts} to start over."
             )
+
+    for path in sorted(parts.glob("*.npz")):
+        got = read(path)
+        if got is None:
+            continue
+        part, found = got
+        chunk = by_name.get(path.name)
+        refuse_if_other(path, part, found, chunk)
+        assert chunk is not None
         done[chunk] = part
-    return done
+    for path in sorted(grasps_dir.glob("*.npz")):
+        got = read(path)
+        if got is None:
+            continue
+        part, found = got
+        chunk = by_name.get(path.name.split(".")[0] + ".npz")
+        refuse_if_other(path, part, found, chunk)
+        assert chunk is not None
+        pose_index = found.get("grasp")
+        if chunk in done:  # the chunk was saved whole just before an interruption
+            path.unlink(missing_ok=True)
+        elif (len(part) != 1 or not isinstance(pose_index, int)
+              or path.name != chunk.grasp_filename(pose_index)
+              or not chunk.start <= pose_index < chunk.stop):
+            warnings.warn(f"redoing unreadable grasp {path}: not one grasp of its chunk",
+                          stacklevel=3)
+            path.unlink(missing_ok=True)
+        else:
+            partial.setdefault(chunk, {})[pose_index] = part
+    return done, partial
 
 
 def _resume_finished(out: Path, meta: dict[str, Any]) -> GraspDatabase:
@@ -324,6 +422,22 @@ def _resume_finished(out: Path, meta: dict[str, Any]) -> GraspDatabase:
             + "; drop --resume to collect it again"
         )
     return db
+
+
+def _refuse_overwrite(out: Path) -> None:
+    """An existing output is replaced only when asked: a sweep is no way to lose a file."""
+    try:
+        what = f"a grasp database of {len(load(out, check=False))} grasps"
+    except GraspDatabaseError:
+        what = "a file that is not a grasp database"
+    raise OutputPathError(
+        f"{out} already exists ({what}); pass force=True (--force) to replace it, "
+        "or choose another --out"
+    )
+
+
+def _has_saved_work(parts: Path) -> bool:
+    return any(parts.glob("*.npz")) or any((parts / GRASPS_DIR).glob("*.npz"))
 
 
 # --------------------------------------------------------------------------- sweep
@@ -341,6 +455,7 @@ def collect(
     config: Any = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     progress: bool = True,
+    force: bool = False,
 ) -> GraspDatabase:
     """Run every grasp of ``objects`` x ``poses`` and write the database to ``out``.
 
@@ -349,13 +464,17 @@ def collect(
     a dask ``Client.get_executor()``), else to ``workers`` spawned local processes
     (``workers=1`` runs in this process). ``grasp_fn`` defaults to the Drake physics
     (:func:`drake_grasp`); ``config`` is YAML text or a GraspConfig (default: the physics
-    grasp's default; None for a custom ``grasp_fn``). Each finished chunk is saved under
-    :func:`parts_dir` at once; after an interruption, ``resume=True`` redoes only the
-    missing chunks.
+    grasp's default; None for a custom ``grasp_fn``). Each finished grasp is saved under
+    :func:`parts_dir` at once (gathered into a file per chunk of ``chunk_size`` grasps);
+    after an interruption, ``resume=True`` redoes only the missing grasps. An existing
+    ``out`` is replaced only with ``force=True``; one sweep at a time may write ``out``
+    (its parts folder is locked: see :mod:`haptic_drake.data.lock`).
 
     Bad input raises a :class:`~haptic_drake.errors.HapticDrakeError` (among them
-    :class:`ResumeError`) before any grasp runs; :class:`SweepError` (chunks kept) means
-    chunks failed to run.
+    :class:`ResumeError`, :class:`~haptic_drake.data.lock.FolderLockedError`) before any
+    grasp runs; :class:`SweepError` (finished grasps kept) means grasps failed to run; an
+    exception the grasp function raised that is not a simulation failure (a bug) stops
+    the sweep as it is, with its traceback (finished grasps kept).
     """
     if chunk_size < 1:
         raise UsageError(f"chunk size must be >= 1, got {chunk_size}")
@@ -383,29 +502,34 @@ def collect(
         return _resume_finished(out, meta)
     if parts.exists() and not parts.is_dir():
         raise ResumeError(f"{parts} is in the way: the sweep keeps its chunks in that folder")
-    if parts.exists() and not resume and any(parts.glob("*.npz")):
-        raise ResumeError(
-            f"{parts} holds an unfinished sweep; pass resume=True (--resume) to finish it, "
-            "or delete the folder to start over"
-        )
+    if out.exists() and not force and not (resume and parts.is_dir()):
+        _refuse_overwrite(out)  # (resuming a sweep that was started with force is fine)
     plan = _plan(object_ids, len(pose_set), chunk_size)
     parts.mkdir(exist_ok=True)
-    try:
-        done = _load_finished(parts, plan, meta)
-        _run(plan, done, parts, meta, pose_set, config_yaml, fn, executor, workers, progress)
-    except BaseException:
-        if not any(parts.glob("*.npz")):  # nothing worth resuming: leave nothing behind
-            shutil.rmtree(parts, ignore_errors=True)
-        raise
-    db = GraspDatabase.concatenate(object_ids, [done[c] for c in plan], meta)
-    db.save(out)
-    shutil.rmtree(parts, ignore_errors=True)
+    with folder_lock(parts):
+        if not resume and _has_saved_work(parts):
+            raise ResumeError(
+                f"{parts} holds an unfinished sweep; pass resume=True (--resume) to finish it, "
+                "or delete the folder to start over"
+            )
+        try:
+            done, partial = _load_finished(parts, plan, meta)
+            _run(plan, done, partial, parts, meta, pose_set, config_yaml, fn, executor, workers,
+                 progress)
+        except BaseException:
+            if not _has_saved_work(parts):  # nothing worth resuming: leave nothing behind
+                shutil.rmtree(parts, ignore_errors=True)
+            raise
+        db = GraspDatabase.concatenate(object_ids, [done[c] for c in plan], meta)
+        db.save(out)
+        shutil.rmtree(parts, ignore_errors=True)
     return db
 
 
 def _run(
     plan: list[_Chunk],
     done: dict[_Chunk, GraspDatabase],
+    partial: dict[_Chunk, dict[int, GraspDatabase]],
     parts: Path,
     meta: dict[str, Any],
     pose_set: PoseSet,
@@ -415,26 +539,48 @@ def _run(
     workers: int,
     progress: bool,
 ) -> None:
-    """Run the chunks not in ``done``, saving each (and adding it to ``done``) as it ends."""
+    """Run the grasps not saved yet, saving each as it ends (a chunk file once a chunk is
+    whole, adding it to ``done``).
+
+    The unit of work is one grasp, so that an interruption loses only the grasps in
+    progress, never finished ones; a chunk is only the unit of files.
+    """
     from tqdm.auto import tqdm
 
-    todo = [c for c in plan if c not in done]
+    todo = [
+        (chunk, p)
+        for chunk in plan
+        if chunk not in done
+        for p in range(chunk.start, chunk.stop)
+        if p not in partial.get(chunk, {})
+    ]
+    total_grasps = sum(c.stop - c.start for c in plan)
+
     def expected_env(object_id: str) -> tuple[str | None, str]:
         hashes = provenance.object_model_hashes(meta["model_hashes"], [object_id])
         return meta["drake_version"], provenance.hashes_digest(hashes)
 
+    def saved() -> int:
+        return sum(len(p) for p in done.values()) + sum(len(g) for g in partial.values())
+
     bar = tqdm(
-        total=sum(c.stop - c.start for c in plan),
-        initial=sum(len(p) for p in done.values()),
+        total=total_grasps,
+        initial=saved(),
         unit="grasp",
         desc="collect",
         disable=not progress,
         dynamic_ncols=True,
     )
-    failed = sum(int(np.count_nonzero(p.status == "sim_failure")) for p in done.values())
+    failed = sum(
+        int(np.count_nonzero(p.status == "sim_failure"))
+        for p in [*done.values(), *(g for gs in partial.values() for g in gs.values())]
+    )
+    grasps_dir = parts / GRASPS_DIR
+    objects = meta["objects"]
 
-    def accept(chunk: _Chunk, result: ChunkResult) -> None:
+    def accept(task: tuple[_Chunk, int], result: ChunkResult) -> None:
         nonlocal failed
+        chunk, pose_index = task
         expected = expected_env(chunk.object_id)
         if (result.drake_version, result.models_digest) != expected:
             what = (
@@ -443,45 +589,76 @@ def _run(
                 else "other model files (were they regenerated during the sweep?)"
             )
             raise SweepError(
-                f"chunk {chunk.filename} ran with {what}; every worker needs the same "
-                "installation as the process that started the sweep"
+                f"grasp {pose_index} of {chunk.object_id} ran with {what}; every worker "
+                "needs the same installation as the process that started the sweep"
             )
-        if len(result.outcomes) != chunk.stop - chunk.start:
+        if len(result.outcomes) != 1:
             raise SweepError(
-                f"a worker returned {len(result.outcomes)} grasps for {chunk.filename}"
+                f"a worker returned {len(result.outcomes)} grasps for grasp {pose_index} "
+                f"of {chunk.object_id}"
             )
-        rows = [(chunk.object_index, chunk.start + i, o) for i, o in enumerate(result.outcomes)]
-        objects = meta["objects"]
-        part = GraspDatabase.from_outcomes(objects, rows, {**meta, "part": chunk.part_metadata})
-        part.save(parts / chunk.filename)
-        done[chunk] = part
-        failed += sum(o.status == "sim_failure" for o in result.outcomes)
+        grasp = GraspDatabase.from_outcomes(
+            objects,
+            [(chunk.object_index, pose_index, result.outcomes[0])],
+            {**meta, "part": {**chunk.part_metadata, "grasp": pose_index}},
+        )
+        got = partial.setdefault(chunk, {})
+        if len(got) + 1 < chunk.stop - chunk.start:
+            grasp.save(grasps_dir / chunk.grasp_filename(pose_index))
+            got[pose_index] = grasp
+        else:  # the chunk is whole: one file for it, then its grasps' files go
+            got[pose_index] = grasp
+            whole = GraspDatabase.concatenate(
+                objects, list(got.values()), {**meta, "part": chunk.part_metadata})
+            whole.save(parts / chunk.filename)
+            done[chunk] = whole
+            del partial[chunk]
+            for p in range(chunk.start, chunk.stop):
+                (grasps_dir / chunk.grasp_filename(p)).unlink(missing_ok=True)
+        failed += result.outcomes[0].status == "sim_failure"
         bar.set_postfix(failed=failed, refresh=False)
-        bar.update(len(rows))
+        bar.update(1)
 
-    def args(chunk: _Chunk) -> tuple[Any, ...]:
-        return (chunk.object_id, pose_set.poses[chunk.start : chunk.stop], config_yaml, fn)
+    def args(task: tuple[_Chunk, int]) -> tuple[Any, ...]:
+        chunk, pose_index = task
+        return (chunk.object_id, [pose_set.poses[pose_index]], config_yaml, fn)
 
+    def stop(error: BaseException) -> BaseException:
+        """The exception to stop the sweep with (finished grasps are saved by now)."""
+        if not isinstance(error, Exception):
+            return error  # KeyboardInterrupt or SystemExit (also from inside a worker)
+        where = (
+            f"{saved()} of {total_grasps} grasps are saved in {parts}" if _has_saved_work(parts)
+            else "no grasp had finished"
+        )
+        if _is_grasp_bug(error):  # a bug: its own type and traceback, with where things are
+            error.add_note(f"the sweep stopped; {where}: fix the cause and rerun with --resume")
+            return error
+        if isinstance(error, OSError) and error.errno == errno.ENOSPC:
+            return error  # a full disk, named by the save (GraspDatabase.save)
+        return SweepError(_unfinished_message(error, where))
+
+    grasps_dir.mkdir(exist_ok=True)
     try:
         if executor is None and workers == 1:
-            for chunk in todo:
+            for task in todo:
                 try:
-                    result = run_chunk(*args(chunk))
+                    result = run_chunk(*args(task))
                 except Exception as e:
-                    raise SweepError(_unfinished_message(e, len(done), len(plan), parts)) from e
-                accept(chunk, result)
+                    raise stop(e) from (None if _is_grasp_bug(e) else e)
+                accept(task, result)
         else:
-            _run_on_executor(executor, workers, todo, args, accept, len(plan), done, parts)
+            _run_on_executor(executor, workers, todo, args, accept, stop)
     finally:
         bar.close()
 
 
-def _unfinished_message(error: BaseException, saved: int, total: int, parts: Path) -> str:
+def _unfinished_message(error: BaseException, where: str) -> str:
     what = f"{type(error).__name__}: {error}"
     if type(error).__name__ == "BrokenProcessPool":
         what = f"a worker process died unexpectedly ({what})"
     return (
-        f"sweep stopped: {what}. {saved} of {total} chunks are saved in {parts}; "
+        f"sweep stopped: {what}. {where}; "
         "fix the cause and rerun with resume=True (--resume) to finish the rest"
     )
 
@@ -489,30 +666,33 @@ def _unfinished_message(error: BaseException, saved: int, total: int, parts: Pat
 def _run_on_executor(
     executor: Executor | None,
     workers: int,
-    todo: list[_Chunk],
-    args: Callable[[_Chunk], tuple[Any, ...]],
-    accept: Callable[[_Chunk, ChunkResult], None],
-    total: int,
-    done: dict[_Chunk, GraspDatabase],
-    parts: Path,
+    todo: list[tuple[_Chunk, int]],
+    args: Callable[[tuple[_Chunk, int]], tuple[Any, ...]],
+    accept: Callable[[tuple[_Chunk, int], ChunkResult], None],
+    stop: Callable[[BaseException], BaseException],
 ) -> None:
-    """Submit every chunk, save each as it finishes, and report failures at the end."""
+    """Submit every grasp, save each as it finishes; at the first failure, save what has
+    finished too and stop (a local pool's workers at once)."""
     with executor_for(executor, workers) as (pool, submitted):
-        futures = {pool.submit(run_chunk, *args(c)): c for c in todo}
+        futures = {pool.submit(run_chunk, *args(t)): t for t in todo}
         submitted += futures
-        errors: list[BaseException] = []
+        accepted: set[Future] = set()
+        error: BaseException | None = None
         for future in as_completed(futures):
             # exception(), not result(): re-raising one shared BrokenProcessPool per future
-            # would pile up tracebacks. Keep going: every finished chunk is worth saving.
+            # would pile up tracebacks.
             error = future.exception()
-            if error is None:
-                try:
-                    accept(futures[future], future.result())
-                except Exception as e:
-                    error = e
             if error is not None:
-                if not isinstance(error, Exception):
-                    raise error  # KeyboardInterrupt or SystemExit inside a worker
-                errors.append(error)
-        if errors:
-            raise SweepError(_unfinished_message(errors[0], len(done), total, parts)) from errors[0]
+                break
+            accepted.add(future)
+            accept(futures[future], future.result())
+        if error is None:
+            return
+        for future in futures:  # what finished meanwhile is worth saving
+            if future not in accepted and future.done() and not future.cancelled():
+                if future.exception() is None:
+                    accept(futures[future], future.result())
+        stopping = stop(error)
+        if stopping is error:
+            raise error
+        raise stopping from error

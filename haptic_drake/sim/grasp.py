@@ -30,6 +30,7 @@ from haptic_drake.contact_types import (
     GraspOutcome,
     GraspPose,
 )
+from haptic_drake.failures import is_simulation_failure
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.hand import GRIP_SIZE, BarrettHandDriver
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
@@ -221,7 +222,10 @@ class GraspRunner:
                 plant.GetMyContextFromRoot(self.simulator.get_context())).copy()
             if full_cycle:
                 self.simulator.AdvanceTo(self.config.cycle.duration)
-        except RuntimeError as err:  # a solver failure is data, not a crash of the sweep
+        except RuntimeError as err:
+            if not is_simulation_failure(err):  # anything but the solver giving up is a bug
+                raise
+            # Drake's solver failing is data, not a crash of the sweep.
             return GraspOutcome(self.object_id, pose, FingerContacts(), "sim_failure", str(err))
         finally:
             self.last_wall_time = time.perf_counter() - start

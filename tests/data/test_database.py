@@ -140,7 +140,7 @@ def test_failed_grasp_is_recorded_with_its_reason(reference):
     failed = np.flatnonzero(db.status == "sim_failure")
     np.testing.assert_array_equal(db.yaw_deg[failed], [90.0, 90.0])
     for i in failed:
-        assert db.reason[i] == "RuntimeError: synthetic simulation failure at yaw 90.0 deg"
+        assert db.reason[i] == "SimulationFailure: synthetic simulation failure at yaw 90.0 deg"
         assert not db.valid[i].any() and np.isnan(db.position[i]).all()
         assert np.isnan(db.X_PO[i]).all() and (db.force[i] == 0).all()
     lost = db.status == "no_contact"
@@ -350,13 +350,21 @@ def test_csv_has_one_row_per_finger(reference, tmp_path):
 # --------------------------------------------------------------------------- sweep
 
 
+def _saved(out: Path) -> tuple[list[str], list[str]]:
+    """The chunk files and the single-grasp files an unfinished sweep of ``out`` kept."""
+    parts = parts_dir(out)
+    return (sorted(p.name for p in parts.glob("*.npz")),
+            sorted(p.name for p in (parts / "grasps").glob("*.npz")))
+
+
 def test_interrupted_sweep_resumes_to_the_same_database(reference, tmp_path, monkeypatch):
     out = tmp_path / "db.npz"
     monkeypatch.setenv(STOP_ENV, "interrupt:025_mug:210")  # pose 7: inside the second chunk
     with pytest.raises(KeyboardInterrupt):
         _collect(out)
     assert not out.exists()
-    assert sorted(p.name for p in parts_dir(out).iterdir()) == ["000-025_mug-00000.npz"]
+    assert _saved(out) == (["000-025_mug-00000.npz"],  # the first chunk, and the second's
+                           ["000-025_mug-00001.000005.npz", "000-025_mug-00001.000006.npz"])
     monkeypatch.delenv(STOP_ENV)
     with pytest.raises(ResumeError, match="unfinished sweep.*resume"):
         _collect(out)
@@ -370,8 +378,9 @@ def test_killed_worker_keeps_finished_chunks(reference, tmp_path, monkeypatch):
     with _spawn_pool() as pool, pytest.raises(SweepError, match="worker process died.*--resume"):
         _collect(out, executor=pool)
     assert not out.exists()
-    saved = sorted(p.name for p in parts_dir(out).iterdir())
-    assert len(saved) == 5 and "001-007_tuna_fish_can-00002.npz" not in saved
+    chunks, grasps = _saved(out)
+    assert len(chunks) == 5 and "001-007_tuna_fish_can-00002.npz" not in chunks
+    assert "001-007_tuna_fish_can-00002.000010.npz" not in grasps
     monkeypatch.delenv(STOP_ENV)
     assert _collect(out, resume=True).equals(reference[1])
 
@@ -403,7 +412,8 @@ def test_resume_refuses_other_settings(tmp_path, monkeypatch):
         )
     with pytest.raises(ResumeError, match="other grasp function"):
         _collect(out, resume=True, grasp_fn=synthetic_grasp)
-    assert len(list(parts_dir(out).iterdir())) == 3  # nothing was lost
+    assert _saved(out) == (["000-025_mug-00000.npz", "000-025_mug-00001.npz",
+                            "000-025_mug-00002.npz"], [])  # nothing was lost
 
 
 def test_resume_of_a_finished_sweep_does_nothing(reference, tmp_path):

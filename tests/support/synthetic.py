@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from haptic_drake.catalog import resolve_object
+from haptic_drake.failures import SimulationFailure
 from haptic_drake.contact_types import (
     FINGER_NAMES,
     FingerContacts,
@@ -50,12 +51,12 @@ def synthetic_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) ->
 
     Config YAML keys (all optional): ``synthetic_no_contact_fraction`` (default 0.05) of
     grasps lose one finger (picked by a hash of object and pose, so identical in every
-    process); a grasp whose yaw is in ``synthetic_fail_yaws`` raises, to exercise the
-    failure path.
+    process); a grasp whose yaw is in ``synthetic_fail_yaws`` raises SimulationFailure, to
+    exercise the failure path.
     """
     fraction, fail_yaws = _options(config_yaml)
     if any(abs(pose.yaw_deg - y) < 1e-9 for y in fail_yaws):
-        raise RuntimeError(f"synthetic simulation failure at yaw {pose.yaw_deg} deg")
+        raise SimulationFailure(f"synthetic simulation failure at yaw {pose.yaw_deg} deg")
     info = resolve_object(object_id)
     semi = np.array(info.size) / 2.0
     centre_O = np.array([0.0, 0.0, info.height / 2.0])
