@@ -371,7 +371,10 @@ def _load_finished(
                         chunk: _Chunk | None) -> None:
         problems = provenance.describe_mismatch(part.metadata, meta, RESUME_KEYS)
         chunking = _chunking_mismatch(path, found, chunk, plan)
-        if chunking is not None:
+        # With the same chunk size, a chunk that is not this sweep's follows from the
+        # objects or poses named above: say it only when nothing else explains it.
+        other_size = found.get("chunk_size") != plan[0].chunk_size
+        if chunking is not None and (not problems or other_size):
             problems.append(chunking)
         if problems:
             raise ResumeError(
