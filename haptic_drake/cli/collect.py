@@ -74,7 +74,7 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--resume",
         action="store_true",
-        help="finish an interrupted sweep with the same settings, skipping finished chunks",
+        help="finish an interrupted sweep with the same settings, skipping finished grasps",
     )
     p.add_argument(
         "--force",
@@ -93,8 +93,8 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=int,
         default=DEFAULT_CHUNK_SIZE,
         metavar="K",
-        help="grasps per chunk, the unit of work and of resume; a resumed sweep must use "
-        "the same K (default: %(default)s)",
+        help="grasps per chunk file in OUT.parts/ (grasps are run and saved one by one); "
+        "a resumed sweep must use the same K (default: %(default)s)",
     )
     p.add_argument(
         "--config",
