@@ -15,6 +15,7 @@ import errno
 import importlib
 import os
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -120,6 +121,12 @@ def _error(message: str) -> None:
     print(f"haptic-drake: error: {message}", file=sys.stderr)
 
 
+def _warning(message: Any, category: Any, filename: str, lineno: int, file: Any = None,
+             line: str | None = None) -> None:
+    """A sweep's warnings (a stale lock taken over, an unreadable chunk redone) in one line."""
+    print(f"haptic-drake: warning: {message}", file=sys.stderr)
+
+
 def _read_config(path: Path, physics: bool) -> Any:
     """The physics' GraspConfig (validated, errors naming the file), or a custom function's text."""
     from haptic_drake.config import GraspConfig, load_config
@@ -171,6 +178,12 @@ def _dask_executor(address: str) -> tuple[Any, Any]:
 
 def run_collect(args: argparse.Namespace) -> int:
     """``collect``: run the sweep; returns the exit code (bad input raises)."""
+    with warnings.catch_warnings():
+        warnings.showwarning = _warning
+        return _run_collect(args)
+
+
+def _run_collect(args: argparse.Namespace) -> int:
     import numpy as np
 
     from haptic_drake.data import sweep

@@ -320,8 +320,10 @@ def _plan(objects: Sequence[str], num_poses: int, chunk_size: int) -> list[_Chun
 
 def _describe_part(part: dict[str, Any]) -> str:
     start, stop = part.get("start"), part.get("stop")
-    poses = f"poses {start}-{stop - 1}" if isinstance(start, int) and isinstance(stop, int) else "?"
-    return f"{part.get('object')} chunk {part.get('chunk')}, {poses}, chunk size {part.get('chunk_size')}"
+    known = isinstance(start, int) and isinstance(stop, int)
+    poses = f"poses {start}-{stop - 1}" if known else "poses ?"
+    return (f"{part.get('object')} chunk {part.get('chunk')}, {poses}, "
+            f"chunk size {part.get('chunk_size')}")
 
 
 def _chunking_mismatch(

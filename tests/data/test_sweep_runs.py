@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import errno
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -22,7 +21,6 @@ import pytest
 
 from haptic_drake.cli import main
 from haptic_drake.contact_types import GraspPose
-from haptic_drake.data import lock as lock_module
 from haptic_drake.data.database import load
 from haptic_drake.data.lock import FolderLockedError, StaleLockWarning, folder_lock
 from haptic_drake.data.sweep import ResumeError, collect, parts_dir
@@ -198,11 +196,10 @@ def test_a_stale_lock_is_taken_over(tmp_path):
         with folder_lock(folder) as path:
             assert path.read_text().split()[0] == str(os.getpid())
     assert not (folder / "lock").exists()
-    assert lock_module.LOCK_NAME == "lock"
 
 
-def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(
-        capsys, tmp_path, reference, monkeypatch):
+def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tmp_path,
+                                                                     reference):
     """``kill -9`` of the main process of ``collect --workers 2``: its workers exit, a
     concurrent run is refused meanwhile, and --resume (taking over the stale lock)
     gives the uninterrupted database."""
@@ -226,12 +223,15 @@ def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(
     _wait_for(lambda: not any(_alive(pid) for pid in workers), "the workers to exit", 15.0)
     kept = _saved_grasps(out)
     assert 3 <= kept < 24
-    with pytest.warns(StaleLockWarning, match=f"process {main_process.pid} "):
-        assert main(_argv(out, "ring:12", "--resume")) == 0
+    capsys.readouterr()
+    assert main(_argv(out, "ring:12", "--resume")) == 0
+    err = capsys.readouterr().err  # the CLI says so in one line
+    assert "haptic-drake: warning: taking over the stale lock" in err
+    assert f"process {main_process.pid} " in err
     assert _members(out) == _members(reference)
 
 
-# --------------------------------------------------------------------------- interrupted inside a chunk
+# ---------------------------------------------------------------- interrupted inside a chunk
 
 
 def test_an_interrupt_inside_a_chunk_keeps_its_finished_grasps(tmp_path, reference,
