@@ -512,12 +512,20 @@ def collect(
     plan = _plan(object_ids, len(pose_set), chunk_size)
     parts.mkdir(exist_ok=True)
     with folder_lock(parts):
-        if not resume and _has_saved_work(parts):
-            raise ResumeError(
-                f"{parts} holds an unfinished sweep; pass resume=True (--resume) to finish it, "
-                "or delete the folder to start over"
-            )
         try:
+            # Checked again under the lock: another run may have finished `out` meanwhile.
+            saved_work = _has_saved_work(parts)
+            if not resume and saved_work:
+                raise ResumeError(
+                    f"{parts} holds an unfinished sweep; pass resume=True (--resume) to finish "
+                    "it, or delete the folder to start over"
+                )
+            if out.exists() and not force and not saved_work:
+                if not resume:
+                    _refuse_overwrite(out)
+                db = _resume_finished(out, meta)
+                shutil.rmtree(parts, ignore_errors=True)
+                return db
             done, partial = _load_finished(parts, plan, meta)
             _run(plan, done, partial, parts, meta, pose_set, config_yaml, fn, executor, workers,
                  progress)
@@ -682,21 +690,31 @@ def _run_on_executor(
         futures = {pool.submit(run_chunk, *args(t)): t for t in todo}
         submitted += futures
         accepted: set[Future] = set()
+
+        def save_finished() -> None:
+            """Save what has finished meanwhile, before the pool is stopped."""
+            for future in futures:
+                if future not in accepted and future.done() and not future.cancelled():
+                    if future.exception() is None:
+                        accepted.add(future)
+                        accept(futures[future], future.result())
+
         error: BaseException | None = None
-        for future in as_completed(futures):
-            # exception(), not result(): re-raising one shared BrokenProcessPool per future
-            # would pile up tracebacks.
-            error = future.exception()
-            if error is not None:
-                break
-            accepted.add(future)
-            accept(futures[future], future.result())
+        try:
+            for future in as_completed(futures):
+                # exception(), not result(): re-raising one shared BrokenProcessPool per
+                # future would pile up tracebacks.
+                error = future.exception()
+                if error is not None:
+                    break
+                accepted.add(future)
+                accept(futures[future], future.result())
+        except KeyboardInterrupt:
+            save_finished()
+            raise
         if error is None:
             return
-        for future in futures:  # what finished meanwhile is worth saving
-            if future not in accepted and future.done() and not future.cancelled():
-                if future.exception() is None:
-                    accept(futures[future], future.result())
+        save_finished()
         stopping = stop(error)
         if stopping is error:
             raise error

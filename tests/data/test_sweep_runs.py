@@ -145,6 +145,22 @@ def test_resuming_a_forced_sweep_needs_no_force(tmp_path, reference, monkeypatch
     assert _members(out) == _members(reference)
 
 
+def test_a_parts_folder_with_nothing_finished_never_replaces_the_database(tmp_path, reference):
+    """What a run killed before its first grasp leaves (a lock and no grasp) beside a
+    finished database: --resume finds the database finished, without --force nothing runs."""
+    out = tmp_path / "db.npz"
+    out.write_bytes(reference.read_bytes())
+    (parts_dir(out) / "grasps").mkdir(parents=True)
+    (parts_dir(out) / "lock").write_text("999999 elsewhere\n")
+    with pytest.raises(OutputPathError, match="--force"):
+        collect("mug,bowl", "ring:12", out, grasp_fn=slow_grasp, chunk_size=5, progress=False)
+    with pytest.warns(StaleLockWarning):
+        db = collect("mug,bowl", "ring:12", out, grasp_fn=slow_grasp, chunk_size=5,
+                     resume=True, progress=False)
+    assert db.equals(load(reference)) and out.read_bytes() == reference.read_bytes()
+    assert not parts_dir(out).exists()
+
+
 # --------------------------------------------------------------------------- two runs, one output
 
 
