@@ -107,7 +107,8 @@ def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> Gra
 
             config = None if config_yaml is None else load_config(GraspConfig, text=config_yaml)
             grasp_runner = GraspRunner(object_id, config)
-        except Exception as e:
+        except (HapticDrakeError, OSError, ImportError) as e:  # a model, config or install
+            # that cannot be used; any other error building the scene is a bug: traceback
             raise GraspSetupError(
                 f"cannot build the grasp scene for {object_id}: {type(e).__name__}: {e}"
             ) from e

@@ -22,9 +22,10 @@ import pytest
 from haptic_drake.cli import main
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.data.database import load
+from haptic_drake.data import sweep
 from haptic_drake.data.lock import FolderLockedError, StaleLockWarning, folder_lock
 from haptic_drake.data.sweep import ResumeError, collect, parts_dir
-from haptic_drake.errors import OutputPathError
+from haptic_drake.errors import ModelFileError, OutputPathError
 from haptic_drake.failures import SimulationFailure, is_simulation_failure
 from tests.support.synthetic import synthetic_grasp
 
@@ -404,3 +405,21 @@ def _stop_at_bowl(object_id: str, pose: GraspPose, config_yaml: str | None):
     if object_id == "024_bowl" and os.environ.get(FAIL_ENV):
         raise KeyboardInterrupt
     return synthetic_grasp(object_id, pose, config_yaml)
+
+
+@pytest.mark.parametrize("error, setup", [(ModelFileError("malformed model file x.sdf"), True),
+                                          (FileNotFoundError("no x.sdf"), True),
+                                          (TypeError("a bug while building"), False)])
+def test_only_an_unusable_model_or_config_is_a_setup_error(monkeypatch, error, setup):
+    """Building the physics scene: a model file or config that cannot be used stops the
+    sweep in one line (GraspSetupError); any other error is a bug and keeps its type."""
+    import haptic_drake.sim.grasp
+
+    def broken(*args, **kwargs):
+        raise error
+
+    monkeypatch.setattr(haptic_drake.sim.grasp, "GraspRunner", broken)
+    monkeypatch.setattr(sweep, "_RUNNERS", {})
+    expected = sweep.GraspSetupError if setup else type(error)
+    with pytest.raises(expected, match=str(error).split(":")[0]):
+        sweep.drake_grasp("025_mug", GraspPose(0.0), None)
