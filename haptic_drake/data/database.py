@@ -135,13 +135,16 @@ class GraspDatabaseError(HapticDrakeError):
 
 def _disk_full(path: Path, needed: int) -> OSError:
     """One ENOSPC error naming the file, the space it needs at most and the space free."""
+    def size(n: float) -> str:
+        return f"{n / 1e3:.1f} kB" if n < 1e6 else f"{n / 1e6:.1f} MB"
+
     try:
-        free = f"{shutil.disk_usage(path.parent).free / 1e6:.1f} MB free"
+        free = f"{size(shutil.disk_usage(path.parent).free)} free"
     except OSError:
         free = "free space unknown"
     message = (
-        f"no space left on the device to write {path}: it needs up to "
-        f"{needed / 1e6:.1f} MB (uncompressed), {free}"
+        f"no space left on the device to write {path}: it needs up to {size(needed)} "
+        f"(uncompressed), {free}"
     )
     return OSError(errno.ENOSPC, message, str(path))
 

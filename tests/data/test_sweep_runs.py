@@ -287,7 +287,7 @@ def test_a_full_disk_is_one_line_and_keeps_finished_grasps(capsys, tmp_path, ref
     assert main(_argv(out)) == 1
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0, err
-    assert str(writes[-1]) in err and "MB free" in err and "needs up to" in err
+    assert str(writes[-1]) in err and "B free" in err and "needs up to" in err
     assert "--resume" in err and not out.exists()
     assert _saved_grasps(out) == (3 if failing == "grasp" else 24)
     assert not list(tmp_path.rglob(".*.tmp"))  # no half-written file is left
