@@ -215,8 +215,7 @@ def test_a_stale_lock_is_taken_over(tmp_path):
     assert not (folder / "lock").exists()
 
 
-def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tmp_path,
-                                                                     reference):
+def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tmp_path):
     """``kill -9`` of the main process of ``collect --workers 2``: its workers exit, a
     concurrent run is refused meanwhile, and --resume (taking over the stale lock)
     gives the uninterrupted database."""
@@ -224,13 +223,13 @@ def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tm
     pids.mkdir()
     env = {**os.environ, DELAY_ENV: "0.2", PIDS_ENV: str(pids)}
     main_process = subprocess.Popen(
-        [sys.executable, "-m", "haptic_drake", *_argv(out, "ring:12", "--workers", "2")],
-        cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        [sys.executable, "-m", "haptic_drake", *_argv(out, "ring:40", "--workers", "2")],
+        cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         _wait_for(lambda: len(list(pids.iterdir())) >= 2, "both workers to start grasps")
         _wait_for(lambda: _saved_grasps(out) >= 3, "some finished grasps")
         capsys.readouterr()
-        assert main(_argv(out, "ring:12", "--resume")) == 2  # while it runs
+        assert main(_argv(out, "ring:40", "--resume")) == 2  # while it runs
         assert f"process {main_process.pid} " in capsys.readouterr().err
     finally:
         main_process.kill()
@@ -239,12 +238,14 @@ def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tm
     assert len(workers) == 2 and main_process.pid not in workers
     _wait_for(lambda: not any(_alive(pid) for pid in workers), "the workers to exit", 15.0)
     kept = _saved_grasps(out)
-    assert 3 <= kept < 24
+    assert 3 <= kept < 80
     capsys.readouterr()
-    assert main(_argv(out, "ring:12", "--resume")) == 0
+    assert main(_argv(out, "ring:40", "--resume")) == 0
     err = capsys.readouterr().err  # the CLI says so in one line
     assert "haptic-drake: warning: taking over the stale lock" in err
     assert f"process {main_process.pid} " in err
+    reference = tmp_path / "reference.npz"  # the same sweep, uninterrupted
+    assert main(_argv(reference, "ring:40")) == 0
     assert _members(out) == _members(reference)
 
 
