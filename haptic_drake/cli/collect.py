@@ -1,7 +1,9 @@
 """The ``collect`` verb: the grasp sweep that writes a grasp database.
 
-Exit codes: 0 done; 1 the sweep could not finish (finished chunks kept: rerun with
-``--resume``) or every grasp failed; 2 bad input (raised as a
+Exit codes: 0 done; 1 the sweep could not finish (finished grasps kept: rerun with
+``--resume``; a full disk too), a grasp function's bug (its traceback), or every grasp
+failed; 2 bad input (an existing OUT without ``--force``, a sweep already running on OUT,
+... raised as a
 :class:`~haptic_drake.errors.HapticDrakeError`, reported by ``haptic_drake.cli.main``
 before any grasp runs); 130 interrupted.
 """
@@ -9,9 +11,11 @@ before any grasp runs); 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -25,8 +29,10 @@ examples:
   haptic-drake collect ... --resume                  # finish an interrupted sweep
   haptic-drake collect ... --scheduler tcp://host:8786   # run on a Dask cluster
 
-Finished chunks are kept in OUT.parts/ until the sweep completes; after an interruption
-or a crash, rerun the same command with --resume. The database format is described in
+Every finished grasp is kept in OUT.parts/ until the sweep completes; after an
+interruption, a kill or a crash, rerun the same command with --resume. An existing OUT
+is replaced only with --force; a second collect on the same OUT while one runs is
+refused (OUT.parts/lock names the running one). The database format is described in
 docs/database.md.
 
 exit status: 0 done; 1 the sweep could not finish (use --resume) or every grasp failed;
@@ -69,7 +75,12 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--resume",
         action="store_true",
-        help="finish an interrupted sweep with the same settings, skipping finished chunks",
+        help="finish an interrupted sweep with the same settings, skipping finished grasps",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace OUT if it exists (without it, an existing file is never overwritten)",
     )
     p.add_argument(
         "--scheduler",
@@ -83,8 +94,8 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=int,
         default=DEFAULT_CHUNK_SIZE,
         metavar="K",
-        help="grasps per chunk, the unit of work and of resume; a resumed sweep must use "
-        "the same K (default: %(default)s)",
+        help="grasps per chunk file in OUT.parts/ (grasps are run and saved one by one); "
+        "a resumed sweep must use the same K (default: %(default)s)",
     )
     p.add_argument(
         "--config",
@@ -108,6 +119,12 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def _error(message: str) -> None:
     print(f"haptic-drake: error: {message}", file=sys.stderr)
+
+
+def _warning(message: Any, category: Any, filename: str, lineno: int, file: Any = None,
+             line: str | None = None) -> None:
+    """A sweep's warnings (a stale lock taken over, an unreadable chunk redone) in one line."""
+    print(f"haptic-drake: warning: {message}", file=sys.stderr)
 
 
 def _read_config(path: Path, physics: bool) -> Any:
@@ -161,6 +178,12 @@ def _dask_executor(address: str) -> tuple[Any, Any]:
 
 def run_collect(args: argparse.Namespace) -> int:
     """``collect``: run the sweep; returns the exit code (bad input raises)."""
+    with warnings.catch_warnings():
+        warnings.showwarning = _warning
+        return _run_collect(args)
+
+
+def _run_collect(args: argparse.Namespace) -> int:
     import numpy as np
 
     from haptic_drake.data import sweep
@@ -185,16 +208,28 @@ def run_collect(args: argparse.Namespace) -> int:
             config=config,
             chunk_size=args.chunk_size,
             progress=not args.no_progress,
+            force=args.force,
         )
     except KeyboardInterrupt:
         parts = sweep.parts_dir(args.out)
         kept = (
-            f"finished chunks are kept in {parts}. Rerun with --resume to finish."
+            f"finished grasps are kept in {parts}. Rerun with --resume to finish."
             if parts.is_dir()
-            else "no chunk had finished."
+            else "no grasp had finished."
         )
         _error(f"interrupted; {kept}")
         return 130
+    except OSError as e:
+        if e.errno != errno.ENOSPC:
+            raise
+        parts = sweep.parts_dir(args.out)
+        kept = (f"; finished grasps are kept in {parts}: free some space and rerun with "
+                "--resume" if parts.is_dir() else "")
+        what = str(e.strerror)
+        if e.filename is not None and str(e.filename) not in what:
+            what += f": {e.filename}"
+        _error(f"{what}{kept}")  # one line; a database's save names the space it needs
+        return 1
     except sweep.SweepError as e:
         if isinstance(e, HapticDrakeError):  # ResumeError: bad input, reported by main
             raise
