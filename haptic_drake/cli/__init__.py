@@ -3,16 +3,17 @@
 Bad input (an unknown object, an out-of-range option, a malformed config or database
 file, an output path that cannot be written: any
 :class:`~haptic_drake.errors.HapticDrakeError`) prints one line
-``haptic-drake: error: ...`` and exits with status 2, before any work starts. Any other
-exception is a bug or an internal failure and keeps its traceback (exit 1). Ctrl-C exits
-with 130. Every verb module is imported here, unconditionally: a verb that cannot be
+``haptic-drake: error: ...`` and exits with status 2, before any work starts. A full disk
+is one line naming the path and the free space (exit 1); a closed stdout pipe
+(``| head``) a quiet exit 141; Ctrl-C exits with 130 (:mod:`haptic_drake.cli.reporting`).
+Any other exception is a bug or an internal failure and keeps its traceback (exit 1).
+Every verb module is imported here, unconditionally: a verb that cannot be
 imported is an error, never a verb silently missing from ``--help``.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 
 from haptic_drake import __version__
 from haptic_drake.cli.collect import add_collect_parser
@@ -21,7 +22,7 @@ from haptic_drake.cli.grasp import add_grasp_parser
 from haptic_drake.cli.identify import add_identify_parser
 from haptic_drake.cli.models import add_models_parser
 from haptic_drake.cli.reproduce import add_reproduce_parser
-from haptic_drake.errors import USER_ERRORS
+from haptic_drake.cli.reporting import run_reporting
 
 REGISTRARS = (
     add_grasp_parser, add_identify_parser, add_models_parser, add_collect_parser, add_db_parser,
@@ -43,18 +44,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+OUTPUT_FLAGS = ("out", "csv", "render")
+"""Attributes of a verb's parsed flags that name what it writes (for a disk-full line)."""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except USER_ERRORS as err:
-        message = " ".join(str(err).splitlines())  # one line, whatever the message holds
-        print(f"haptic-drake: error: {message}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("haptic-drake: interrupted", file=sys.stderr)
-        return 130
+
+    def output() -> object:
+        return next((v for v in (getattr(args, f, None) for f in OUTPUT_FLAGS) if v), None)
+
+    return run_reporting(lambda: args.func(args), output=output)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """The ``reproduce`` verb: the paper's protocol (Tables I-III, figures) and its sweeps.
 
-Exit codes: 0 done; 2 bad input (reported by ``haptic_drake.cli.main``, nothing run or
-written); 130 interrupted (nothing written).
+Exit codes: 0 done; 1 the results could not be written (a full disk: one line, reported
+by ``haptic_drake.cli.main``; --out is left as it was); 2 bad input (reported by
+``haptic_drake.cli.main``, nothing run or written); 130 interrupted (--out left as it was).
 """
 
 from __future__ import annotations
@@ -28,11 +29,16 @@ versions; the same command gives the same file), the paper's tables as CSV
 (table1_passive.csv, table2_active.csv, table_infogain.csv, table3_methods.csv,
 errors.csv, grasps_per_threshold.csv), four PNG figures, and run.json (wall time,
 machine). A sweep writes sweep_<kind>.csv/.json/.png. Prints Table III beside the paper's.
+--out is replaced whole at the end: the run is written into .OUT.partial-PID beside it
+and swapped in, so an interrupted, killed or full-disk run leaves --out as it was (an
+earlier run, or nothing); a killed run leaves its .OUT.partial-PID folder, to delete.
+An existing --out may hold only an earlier run's files.
 
 Paper: Alves, Bernardino, Moreno, "Pose-free object classification from surface contact
 features in sequences of robotic grasps". See docs/evaluation.md.
 
-exit status: 0 done; 2 bad input (nothing is run or written); 130 interrupted.
+exit status: 0 done; 1 the results could not be written (disk full; --out as it was);
+2 bad input (nothing is run or written); 130 interrupted (--out as it was).
 """
 
 
@@ -126,6 +132,7 @@ def options(args: argparse.Namespace) -> Any:
 
 def run_reproduce(args: argparse.Namespace) -> int:
     from haptic_drake.cli.collect import _dask_executor
+    from haptic_drake.fileio import InterruptedAfterWrite
 
     opts = options(args)
     out = args.out or Path("results") / (f"sweep_{args.sweep}" if args.sweep else "reproduce")
@@ -145,8 +152,12 @@ def run_reproduce(args: argparse.Namespace) -> int:
             summary, wall = reproduce(opts, out, executor, args.workers, not args.no_progress,
                                       figures=not args.no_figures)
             text = format_table3(summary)
+    except InterruptedAfterWrite:
+        print(f"haptic-drake: interrupted; {out} was already written whole", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
-        print("haptic-drake: interrupted; nothing was written", file=sys.stderr)
+        print(f"haptic-drake: interrupted; nothing was written ({out} is as it was)",
+              file=sys.stderr)
         return 130
     finally:
         if client is not None:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from haptic_drake.errors import UsageError
 from haptic_drake.evaluation.protocol import (
     ProtocolSpec,
+    check_run_size,
     TrialRecord,
     TrialTask,
     make_tasks,
@@ -43,6 +44,9 @@ def run_specs(
         raise UsageError(f"workers must be >= 1, got {workers}")
     for spec in specs:
         spec.validate()
+    if specs:  # a sweep: every point's trials are kept until its table is written
+        check_run_size(specs[0].trials, sum(len(s.cells) * len(s.objects) for s in specs),
+                       f" x {len(specs)} sweep points" if len(specs) > 1 else "")
     jobs: list[tuple[int, TrialTask]] = [
         (k, task) for k, spec in enumerate(specs) for task in make_tasks(spec, trials_per_task)
     ]

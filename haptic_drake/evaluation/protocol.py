@@ -30,6 +30,15 @@ THRESHOLDS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
 DEFAULT_TRIALS = 100
 DEFAULT_BUDGET = 500
 """Grasps before a trial is a budget-out; above the paper's worst case (327, P+passive)."""
+MAX_RUN_TRIALS = 1_000_000
+"""Most trials in one run (cells x objects x --trials, summed over a sweep's points):
+every trial's record (~0.4 kB, measured) stays in memory until the tables are written,
+with the per-trial grasps of summary.json beside it, and a replayed trial takes 5 ms (P,
+passive, votes) to seconds (a budget-out); far beyond a million a run could only end in a
+MemoryError or never."""
+MAX_BUDGET = 100_000
+"""Most grasps per trial: a trial keeps its belief after every grasp (and replays on
+simulated time, budget x grasp period)."""
 
 
 @dataclass(frozen=True, order=True)
@@ -125,6 +134,20 @@ class ProtocolSpec:
             raise UsageError("need at least one object and one cell")
         for cell in self.cells:
             self.config(cell).validate()
+        if self.budget > MAX_BUDGET:
+            raise UsageError(f"budget {self.budget} is more than the {MAX_BUDGET:,} grasps a "
+                             "trial may take (each grasp's belief is kept)")
+        check_run_size(self.trials, len(self.cells) * len(self.objects))
+
+
+def check_run_size(trials: int, runs_per_trial: int, what: str = "") -> None:
+    """Refuse a run of more than :data:`MAX_RUN_TRIALS` trials, naming the limit."""
+    total = trials * runs_per_trial
+    if total > MAX_RUN_TRIALS:
+        raise UsageError(
+            f"trials {trials:,} x {runs_per_trial:,} (cells x objects{what}) = {total:,} trials; "
+            f"one run takes at most {MAX_RUN_TRIALS:,} (every trial's record is kept in "
+            "memory until the tables are written)")
 
 
 @dataclass(frozen=True)

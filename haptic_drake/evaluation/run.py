@@ -2,7 +2,8 @@
 
 Order matters for the user: options, config, databases, objects and the output folder
 are all checked (bad input raises a :class:`~haptic_drake.errors.HapticDrakeError`)
-before the first trial runs, and every file is written atomically at the end.
+before the first trial runs; at the end the whole run is written into a temporary folder
+beside ``--out`` and swapped in, so ``--out`` is never half one run and half another.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from haptic_drake.evaluation.protocol import (
     resolve_objects_in,
 )
 from haptic_drake.exploration.strategies import STRATEGIES
-from haptic_drake.fileio import atomic_write_text
+from haptic_drake.fileio import atomic_write_text, folder_written_whole
 from haptic_drake.recognition.config import LIKELIHOODS, METHODS, RecognitionConfig
 
 TEST_SETS = ("ring", "heldout")
@@ -115,16 +116,49 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     return spec, {**train, **tests}
 
 
+def run_file_names() -> frozenset[str]:
+    """Every file a protocol run or a sweep writes into ``--out``: the only files a
+    folder may hold for ``reproduce`` to replace it."""
+    from haptic_drake.evaluation.plots import FIGURES
+    from haptic_drake.evaluation.report import PAPER_TABLES
+    from haptic_drake.evaluation.sweeps import SWEEPS
+
+    return frozenset({"summary.json", "run.json", "table3_methods.csv", "errors.csv",
+                      "grasps_per_threshold.csv", *PAPER_TABLES.values(), *FIGURES,
+                      *(f"sweep_{k}.{ext}" for k in SWEEPS for ext in ("csv", "json", "png"))})
+
+
 def check_output_dir(out: Path) -> Path:
-    """Refuse, before any work, a folder that cannot be made or written."""
+    """Refuse, before any work, a folder that cannot be made, written or replaced.
+
+    The run is written into ``.OUT.partial-PID`` beside ``out`` and swapped in whole at
+    the end (:func:`haptic_drake.fileio.folder_written_whole`), so the folder that holds
+    ``out`` must be writable, and an existing ``out`` may hold only an earlier run's
+    files: it is replaced, and nothing of the user's may go with it.
+    """
+    from haptic_drake.fileio import check_folder_writable
+
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise OutputPathError(f"{out} is a file; --out names a folder to write the results in")
-    existing = next(p for p in (out, *out.parents) if p.exists() or p == Path(p.anchor))
+    real = Path(os.path.realpath(out))
+    existing = next(p for p in (real.parent, *real.parents) if p.exists() or p == Path(p.anchor))
     if not existing.is_dir():
         raise OutputPathError(f"cannot write {out}: {existing} is a file, not a directory")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise OutputPathError(f"cannot write {out}: {existing} is not writable")
+    if real.is_dir():
+        if os.path.ismount(real):
+            raise OutputPathError(f"--out {out} is a mount point; the run is swapped in whole, "
+                                  "so give a folder inside it")
+        known = run_file_names()
+        foreign = sorted(p.name for p in real.iterdir()
+                         if not (p.is_file() and (p.name in known or (
+                             p.name.startswith(".") and p.name.endswith(".tmp")))))
+        if foreign:
+            raise OutputPathError(
+                f"--out {out} holds {', '.join(foreign[:3])}{' ...' if len(foreign) > 3 else ''}"
+                ", which no run writes; the run replaces the whole folder, so give a new "
+                "or empty folder (or one holding only an earlier run)")
+    check_folder_writable(existing, f"cannot write {out}")
     return out
 
 
@@ -159,14 +193,14 @@ def write_run(result: ProtocolResult, dbs: dict[DatabaseRef, Any], out: Path, co
     from haptic_drake.evaluation.summary import build_summary, summary_json
 
     summary = build_summary(result, dbs, command)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "summary.json", summary_json(summary))
-    write_tables(summary, out)
-    if figures:
-        from haptic_drake.evaluation.plots import write_figures
+    with folder_written_whole(out) as stage:  # `out` is either this whole run or untouched
+        atomic_write_text(stage / "summary.json", summary_json(summary))
+        write_tables(summary, stage)
+        if figures:
+            from haptic_drake.evaluation.plots import write_figures
 
-        write_figures(summary, out)
-    atomic_write_text(out / "run.json", json.dumps(run_info, indent=1) + "\n")
+            write_figures(summary, stage)
+        atomic_write_text(stage / "run.json", json.dumps(run_info, indent=1) + "\n")
     return summary
 
 

@@ -16,7 +16,7 @@ from haptic_drake.evaluation import paper, sweeps
 from haptic_drake.evaluation.plots import _figure, _png
 from haptic_drake.evaluation.run import Options, canonical_command, check_output_dir, plan
 from haptic_drake.evaluation.summary import protocol_entry, summary_json, versions
-from haptic_drake.fileio import atomic_write_bytes, atomic_write_text
+from haptic_drake.fileio import atomic_write_bytes, atomic_write_text, folder_written_whole
 
 COLUMNS = ("axis", "value", "position_mm", "normal_deg", "method", "exploration", "likelihood",
            "trials", "min", "max", "avg", "median", "error_pct", "wrong", "budget_outs")
@@ -99,10 +99,10 @@ def run_sweep(kind: str, opts: Options, out: Path, executor: Executor | None, wo
                                  "normal_deg": matched.normal_deg})
         text += ("\nno level brackets the paper's grasps" if matched is None else
                  f"\npaper-matched noise: {matched.position_mm:g} mm, {matched.normal_deg:g} deg")
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / f"sweep_{kind}.json", summary_json(doc))
-    atomic_write_text(out / f"sweep_{kind}.csv", rows_csv(rows))
-    atomic_write_bytes(out / f"sweep_{kind}.png", sweep_figure(rows, kind))
-    atomic_write_text(out / "run.json", json.dumps({"wall_time_s": round(wall, 2),
-                                                    "workers": workers}, indent=1) + "\n")
+    with folder_written_whole(out) as stage:  # `out` is either this whole sweep or untouched
+        atomic_write_text(stage / f"sweep_{kind}.json", summary_json(doc))
+        atomic_write_text(stage / f"sweep_{kind}.csv", rows_csv(rows))
+        atomic_write_bytes(stage / f"sweep_{kind}.png", sweep_figure(rows, kind))
+        atomic_write_text(stage / "run.json", json.dumps({"wall_time_s": round(wall, 2),
+                                                          "workers": workers}, indent=1) + "\n")
     return text, wall
