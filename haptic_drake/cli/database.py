@@ -54,7 +54,13 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
         "contact).",
     )
     export.add_argument("file", type=Path, help="grasp database (.npz)")
-    export.add_argument("--csv", required=True, type=Path, metavar="OUT", help="CSV file to write")
+    export.add_argument("--csv", required=True, type=Path, metavar="OUT",
+                        help="CSV file to write; an earlier export there is replaced, any "
+                        "other existing file (a grasp database, say) only with --force, and "
+                        "the database being exported never")
+    export.add_argument("--force", action="store_true",
+                        help="replace an existing --csv file that is not an earlier export "
+                        "(never the input database itself)")
     export.set_defaults(func=run_db_export)
     return p
 
@@ -96,16 +102,67 @@ def run_db_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.samefile(b)
+    except OSError:
+        return a.resolve() == b.resolve()
+
+
+def _is_export(path: Path) -> bool:
+    """True for a CSV this verb wrote (its first line is the export's header)."""
+    from haptic_drake.data.database import CSV_COLUMNS
+
+    try:
+        with path.open("rb") as f:
+            first = f.readline(4096)
+    except OSError:
+        return False
+    return first.rstrip(b"\r\n") == ",".join(CSV_COLUMNS).encode()
+
+
+def _is_database(path: Path) -> bool:
+    """True for an .npz grasp database (a zip holding the database's metadata)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            return "metadata.npy" in z.namelist()
+    except (OSError, zipfile.BadZipFile):
+        return False
+
+
+def check_export_target(file: Path, csv_path: Path, force: bool) -> None:
+    """Never write an export over its own input; replace an earlier export, and any
+    other existing file only with --force (a grasp database is named as one)."""
+    from haptic_drake.errors import OutputPathError
+
+    if not csv_path.exists() or csv_path.is_dir():
+        return
+    if file.exists() and _same_file(file, csv_path):
+        raise OutputPathError(f"--csv {csv_path} is the database being exported; give "
+                              "another file name (it would be replaced by the CSV)")
+    if force or _is_export(csv_path):
+        return
+    what = "a grasp database" if _is_database(csv_path) else "a file that is no export"
+    raise OutputPathError(f"--csv {csv_path} exists and is {what}; give another file name, "
+                          "or --force to replace it")
+
+
 def run_db_export(args: argparse.Namespace) -> int:
     """``db export --csv``: one row per finger contact."""
     from haptic_drake.data.database import check_output_file, load
 
+    check_export_target(args.file, args.csv, args.force)
     check_output_file(args.csv)  # before reading a large file
     db = load(args.file, check=False)
     try:
         db.to_csv(args.csv)
     except OSError as e:
-        _error(f"cannot write {args.csv}: {e}")
+        from haptic_drake.fileio import disk_full_in, disk_full_message
+
+        full = disk_full_in(e)
+        _error(disk_full_message(full, args.csv) if full else f"cannot write {args.csv}: {e}")
         return 1
     print(f"wrote {args.csv} ({3 * len(db)} rows)")
     return 0

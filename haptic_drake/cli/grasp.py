@@ -1,8 +1,10 @@
 """The ``grasp`` verb: one physics grasp of one object at one hand yaw.
 
 Exit codes: 0 the grasp ran (status ``ok`` or ``no_contact``); 1 the simulation failed
-(status ``sim_failure``); 2 bad input (object, yaw, config file), before anything is
-built; 130 interrupted.
+(status ``sim_failure``), or the --render picture could not be written after all (the
+result is printed first); 2 bad input (object, yaw, config file, an unwritable --render
+folder, --meshcat that DRAKE_ALLOW_NETWORK forbids), before anything is built; 130
+interrupted.
 """
 
 from __future__ import annotations
@@ -13,11 +15,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from haptic_drake.catalog import OBJECTS
 from haptic_drake.errors import UsageError
 
 _EPILOG = """\
-exit status: 0 the grasp ran (ok or no_contact); 1 the simulation failed (sim_failure);
-2 bad input (nothing is built); 130 interrupted.
+exit status: 0 the grasp ran (ok or no_contact); 1 the simulation failed (sim_failure),
+or the --render picture could not be written (the result is printed first); 2 bad input
+(nothing is built); 130 interrupted (no picture written).
 
 --json prints one object: object, yaw_deg, status, reason, frame ("palm"), units,
 fingers (name, valid, position, normal, force) and wall_time_s.
@@ -25,11 +29,67 @@ fingers (name, valid, position, normal, force) and wall_time_s.
 
 
 def check_render_path(path: Path) -> None:
-    """A --render target that can be written: a .png in an existing folder."""
+    """A --render target that can be written, checked before the physics: a .png in an
+    existing folder where a probe file can be made (a read-only mount fails here)."""
+    from haptic_drake.fileio import check_folder_writable
+
     if path.suffix.lower() != ".png":
         raise UsageError(f"--render {path}: the picture is a PNG, give a .png file name")
     if not path.parent.is_dir():
         raise UsageError(f"--render {path}: no such folder {path.parent}")
+    if path.is_dir():
+        raise UsageError(f"--render {path} is a folder; give a .png file name")
+    check_folder_writable(path.parent, f"--render {path}")
+
+
+def write_render(path: Path, object_name: str, positions: Any, contacts: Any, config: Any,
+                 title: str) -> bool:
+    """:func:`~haptic_drake.sim.render.render_grasp` to ``path`` after the result is
+    printed; a write that fails anyway (the disk filled, the folder went read-only) is
+    one error line and False, never a traceback that hides the result."""
+    from haptic_drake.errors import OutputPathError
+    from haptic_drake.fileio import disk_full_in, disk_full_message
+    from haptic_drake.sim.render import render_grasp
+
+    try:
+        render_grasp(object_name, positions, contacts, path, config, title=title)
+    except (OSError, OutputPathError) as e:
+        full = disk_full_in(e) if isinstance(e, OSError) else None
+        why = (disk_full_message(full, path) if full is not None else
+               f"cannot write {path}: {e.strerror}" if isinstance(e, OSError) and e.strerror
+               else str(e))
+        print(f"haptic-drake: error: --render: {' '.join(why.splitlines())}", file=sys.stderr)
+        return False
+    return True
+
+
+MESHCAT_HINT = ("DRAKE_ALLOW_NETWORK={value} forbids Meshcat's network access; add meshcat "
+                "(DRAKE_ALLOW_NETWORK={allow}) or unset it")
+
+
+def meshcat_allowed(value: str | None) -> bool:
+    """Drake's rule for ``DRAKE_ALLOW_NETWORK`` (common/network_policy.h): unset or empty
+    allows everything, ``none`` nothing, otherwise a colon list of components."""
+    if not value:
+        return True
+    return "meshcat" in value.split(":")
+
+
+def start_meshcat() -> Any:
+    """Start Meshcat, or refuse (bad input, before any work) when the environment forbids
+    it: Drake would raise a RuntimeError that reads like a simulation failure."""
+    import os
+
+    value = os.environ.get("DRAKE_ALLOW_NETWORK")
+    if not meshcat_allowed(value):
+        parts = [p for p in (value or "").split(":") if p and p != "none"]
+        raise UsageError("--meshcat: " + MESHCAT_HINT.format(
+            value=value, allow=":".join([*parts, "meshcat"])))
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    return meshcat
 
 
 def run_grasp(args: argparse.Namespace) -> int:
@@ -46,12 +106,7 @@ def run_grasp(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise UsageError(f"--yaw-deg: {e}") from None
     config = load_config(GraspConfig, path=args.config) if args.config is not None else None
-    meshcat = None
-    if args.meshcat:
-        from pydrake.geometry import StartMeshcat
-
-        meshcat = StartMeshcat()
-        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    meshcat = start_meshcat() if args.meshcat else None
     runner = GraspRunner(info.ycb_id, config, meshcat)
     outcome = runner.run(GraspPose(yaw_deg=yaw))
     if args.json:
@@ -77,18 +132,19 @@ def run_grasp(args: argparse.Namespace) -> int:
             else:
                 print(f"{finger['name']:6s}  no    (no contact)")
         print(f"wall time {runner.last_wall_time:.2f} s")
+    rendered = True
     if args.render is not None and runner.last_read_positions is not None:
-        from haptic_drake.sim.render import render_grasp
-
-        render_grasp(info.ycb_id, runner.last_read_positions, outcome.contacts, args.render,
-                     runner.config, title=f"{info.ycb_id}, hand yaw {yaw:g} deg: {outcome.status}")
-        print(f"picture of the grasp at the read: {args.render}", file=sys.stderr)
+        rendered = write_render(
+            args.render, info.ycb_id, runner.last_read_positions, outcome.contacts,
+            runner.config, title=f"{info.ycb_id}, hand yaw {yaw:g} deg: {outcome.status}")
+        if rendered:
+            print(f"picture of the grasp at the read: {args.render}", file=sys.stderr)
     if meshcat is not None:
         try:
             input("Press Enter to quit (the Meshcat page closes with this process)... ")
         except EOFError:  # no terminal (a pipe or CI): nothing to wait for
             pass
-    return 0 if outcome.status != "sim_failure" else 1
+    return 0 if outcome.status != "sim_failure" and rendered else 1
 
 
 def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -101,8 +157,9 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     grasp.add_argument("--object", required=True,
-                       help="YCB id or alias: 007_tuna_fish_can/tuna_can, 025_mug/mug, "
-                       "024_bowl/bowl, 055_baseball/baseball, 061_foam_brick/foam_brick")
+                       help=f"any of the {len(OBJECTS)} catalogued objects: "
+                       + ", ".join(o.alias for o in OBJECTS)
+                       + " (or its YCB id, 025_mug, or id number, 25)")
     grasp.add_argument("--yaw-deg", type=float, default=0.0,
                        help="hand yaw about the object's vertical axis, degrees in [0, 360), "
                        "counterclockwise seen from above (default 0)")

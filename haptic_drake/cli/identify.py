@@ -75,7 +75,9 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                       "to allow meshcat)")
     live.add_argument("--render", type=Path, default=None, metavar="FILE.png",
                       help="write a picture of the hand and object at the last read, with "
-                      "the contacts and normals drawn")
+                      "the contacts and normals drawn (its folder is checked before the "
+                      "physics; should the write fail anyway, the result is printed, then "
+                      "one error line, exit 1)")
     p.set_defaults(func=run_identify)
     return p
 
@@ -147,10 +149,9 @@ def run_identify_physics(args: argparse.Namespace) -> int:
     quiet = args.json and not sys.stdout.isatty()
     meshcat = None
     if args.meshcat:
-        from pydrake.geometry import StartMeshcat
+        from haptic_drake.cli.grasp import start_meshcat
 
-        meshcat = StartMeshcat()
-        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+        meshcat = start_meshcat()
 
     def progress(grasp: int, partial: Any) -> None:
         belief = partial.beliefs[-1]
@@ -165,15 +166,6 @@ def run_identify_physics(args: argparse.Namespace) -> int:
         budget=budget, train=args.train, config_path=args.config, between=between,
         meshcat=meshcat, progress=None if quiet else progress,
     )
-    runner = setup.runner
-    if args.render is not None and runner.last_read_positions is not None:
-        from haptic_drake.sim.render import render_grasp
-
-        render_grasp(trial.object, runner.last_read_positions, runner.last_read_contacts,
-                     args.render, runner.parts.config,
-                     title=f"{trial.object}, grasp {trial.grasps} ({between})")
-        if not quiet:
-            print(f"picture of the last grasp at the read: {args.render}", file=sys.stderr)
     if args.json:
         print(json.dumps({
             "object": trial.object, "objects": list(trial.objects),
@@ -192,11 +184,23 @@ def run_identify_physics(args: argparse.Namespace) -> int:
         }, indent=2))
     else:
         print(format_physics_trial(trial, setup.threshold))
+    runner, rendered = setup.runner, True
+    if args.render is not None and runner.last_read_positions is not None:
+        from haptic_drake.cli.grasp import write_render
+
+        sys.stdout.flush()  # the result first: a failed picture must not hide it
+        rendered = write_render(args.render, trial.object, runner.last_read_positions,
+                                runner.last_read_contacts, runner.parts.config,
+                                title=f"{trial.object}, grasp {trial.grasps} ({between})")
+        if rendered and not quiet:
+            print(f"picture of the last grasp at the read: {args.render}", file=sys.stderr)
     if meshcat is not None:
         try:
             input("Press Enter to quit (the Meshcat page closes with this process)... ")
         except EOFError:  # no terminal (a pipe or CI): nothing to wait for
             pass
+    if not rendered:
+        return 1
     return 0 if trial.decided else 1
 
 

@@ -6,10 +6,16 @@ markers are projected with the camera's own intrinsics and drawn with matplotlib
 so they stay visible when a finger hides the contact. The scene is rebuilt here for the
 picture only (its own diagram, nothing added to the simulated one), and posed from the
 plant positions the simulation had at the read.
+
+Ctrl-C is held while the picture is made (:mod:`haptic_drake.interrupts`) and raised
+before the file is written: trimesh, which the OBJ reader loads, swallows a
+KeyboardInterrupt in its import guards, and an interrupted render must stop with no
+picture, never finish as if nothing happened. The PNG is written atomically.
 """
 
 from __future__ import annotations
 
+import io
 import math
 import tempfile
 from pathlib import Path
@@ -32,10 +38,11 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
-from haptic_drake.assets.ycb.obj_io import read_obj
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import FINGER_NAMES, FingerContacts
 from haptic_drake.errors import OutputPathError
+from haptic_drake.fileio import atomic_write_bytes
+from haptic_drake.interrupts import interrupts_held
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene
 
 FINGER_COLOURS = ("#1f77b4", "#2ca02c", "#ff7f0e")
@@ -60,6 +67,8 @@ def look_at(eye: np.ndarray, target: np.ndarray) -> RigidTransform:
 
 def _with_normals(path: Path, folder: Path) -> Path:
     """A copy of an OBJ with vertex normals (VTK refuses OBJs without them)."""
+    from haptic_drake.assets.ycb.obj_io import read_obj  # trimesh: only under interrupts_held
+
     out = folder / path.name
     out.write_text(read_obj(path).export(file_type="obj", include_normals=True))
     return out
@@ -94,14 +103,27 @@ def render_grasp(
     simulation's plant had them at the read; same ``config``) to a PNG at ``path``, with
     ``contacts`` (palm frame) drawn. The camera turns with the hand yaw, ``azimuth_deg``
     from the hand's F1 -> F2 axis, so that all three fingers show."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise OutputPathError(f"--render {path}: no such folder {path.parent}")
+    with interrupts_held() as check:
+        png = _picture(object_name, positions, contacts, config, size, title, azimuth_deg,
+                       elevation_deg, check)
+        check()
+    atomic_write_bytes(path, png)
+    return path
+
+
+def _picture(object_name: str, positions: np.ndarray, contacts: FingerContacts,
+             config: GraspConfig | None, size: tuple[int, int], title: str | None,
+             azimuth_deg: float, elevation_deg: float, check) -> bytes:
+    """The PNG bytes of :func:`render_grasp`; ``check()`` raises a held Ctrl-C."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise OutputPathError(f"--render {path}: no such folder {path.parent}")
+    check()
     config = config or GraspConfig()
     width, height = size
     builder = DiagramBuilder()
@@ -109,6 +131,7 @@ def render_grasp(
     plant = scene.plant
     with tempfile.TemporaryDirectory() as folder:
         _renderable(scene, Path(folder))
+        check()
         scene.scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(lights=LIGHTS)))
         diagram, sensor, info = _camera_diagram(builder, scene, width, height)
     context = diagram.CreateDefaultContext()
@@ -126,6 +149,7 @@ def render_grasp(
     sensor_context = sensor.GetMyMutableContextFromRoot(context)
     sensor.SetX_PB(sensor_context, X_WC)
     image = np.asarray(sensor.color_image_output_port().Eval(sensor_context).data)[:, :, :3]
+    check()
 
     fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
     ax = fig.add_axes((0, 0, 1, 1))
@@ -156,9 +180,10 @@ def render_grasp(
     if title:
         ax.text(10, 22, title, fontsize=12, color="black",
                 bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "none", "alpha": 0.8})
-    fig.savefig(path, dpi=100)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
-    return path
+    return buf.getvalue()
 
 
 def _camera_diagram(builder: DiagramBuilder, scene: GraspScene, width: int, height: int):
