@@ -101,5 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
+    from haptic_drake.cli.reporting import run_main
+
+    raise SystemExit(run_main(main))

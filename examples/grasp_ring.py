@@ -32,9 +32,9 @@ def main(argv: list[str] | None = None) -> int:
 
     meshcat = None
     if args.meshcat:
-        from pydrake.geometry import StartMeshcat
+        from haptic_drake.cli.grasp import start_meshcat  # refused in one line if forbidden
 
-        meshcat = StartMeshcat()
+        meshcat = start_meshcat()
     runner = GraspRunner(args.object, meshcat=meshcat)
     if args.graphviz is not None:
         args.graphviz.write_text(runner.parts.diagram.GetGraphvizString())
@@ -54,5 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
+    from haptic_drake.cli.reporting import run_main
+
+    raise SystemExit(run_main(main))

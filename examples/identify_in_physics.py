@@ -42,9 +42,9 @@ def main(argv: list[str] | None = None) -> int:
 
     meshcat = None
     if args.meshcat:
-        from pydrake.geometry import StartMeshcat
+        from haptic_drake.cli.grasp import start_meshcat  # refused in one line if forbidden
 
-        meshcat = StartMeshcat()
+        meshcat = start_meshcat()
     config = load_recognition_config(method=args.method)
     train = [load(p, check=False) for p in (args.train or [default_path(RING)])]
     setup = make_physics_loop(train, args.object, config, args.exploration, args.threshold,
@@ -72,5 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0 if result.decided else 1
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
+    from haptic_drake.cli.reporting import run_main
+
+    raise SystemExit(run_main(main))
