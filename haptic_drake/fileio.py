@@ -246,6 +246,11 @@ def folder_written_whole(out: str | os.PathLike) -> Iterator[Path]:
             if swapped:
                 raise InterruptedAfterWrite(out) from None
             raise
+    except DiskFullError as e:  # name the file as the user knows it: OUT/NAME
+        shutil.rmtree(stage, ignore_errors=True)
+        if e.filename and Path(e.filename).is_relative_to(stage):
+            e.filename = str(Path(out) / Path(e.filename).relative_to(stage))
+        raise
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
