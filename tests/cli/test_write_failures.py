@@ -202,9 +202,11 @@ def test_ctrl_c_at_the_start_of_the_render_stops_it_with_no_picture(monkeypatch,
         def run(self, pose):
             from pydrake.systems.framework import DiagramBuilder
 
+            outcome = super().run(pose)
             scene = add_grasp_scene(DiagramBuilder(), self.object_id, self.config.scene)
-            self.last_read_positions = np.zeros(scene.plant.num_positions())
-            return super().run(pose)
+            self.last_read_positions = scene.plant.GetPositions(
+                scene.plant.CreateDefaultContext())
+            return outcome
 
     monkeypatch.setattr(grasp, "GraspRunner", Runner)
     monkeypatch.setattr(render, "_renderable", swallowing_renderable)
