@@ -20,10 +20,12 @@ from contextlib import contextmanager
 @contextmanager
 def interrupts_held() -> Iterator[Callable[[], None]]:
     """Record SIGINT instead of raising it; yields ``check()``, which raises the recorded
-    interrupt. Outside the main thread (where Python cannot set handlers) it does nothing
-    but still yields a ``check``."""
-    if threading.current_thread() is not threading.main_thread():
-        yield lambda: None
+    interrupt. Outside the main thread (where Python cannot set handlers), or where SIGINT
+    is not Python's default KeyboardInterrupt, it changes nothing but still yields a
+    ``check``."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield lambda: None  # SIGINT ignored (a background job) or someone else's handler
         return
     hits: list[int] = []
 
@@ -36,9 +38,9 @@ def interrupts_held() -> Iterator[Callable[[], None]]:
         if hits:
             raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGINT, record)
+    signal.signal(signal.SIGINT, record)
     try:
         yield check
     finally:
-        signal.signal(signal.SIGINT, previous if previous is not None else signal.SIG_DFL)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     check()
