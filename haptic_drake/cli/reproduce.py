@@ -51,7 +51,12 @@ def _names(values: list[str] | None) -> tuple[str, ...] | None:
 
 def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``reproduce``."""
-    from haptic_drake.evaluation.protocol import DEFAULT_BUDGET, DEFAULT_TRIALS
+    from haptic_drake.evaluation.protocol import (
+        DEFAULT_BUDGET,
+        DEFAULT_TRIALS,
+        MAX_BUDGET,
+        MAX_RUN_TRIALS,
+    )
     from haptic_drake.evaluation.sweeps import SWEEPS
 
     p = subparsers.add_parser(
@@ -62,7 +67,8 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--trials", type=int, default=DEFAULT_TRIALS,
-                   help="trials per object and cell (default %(default)s)")
+                   help="trials per object and cell (default %(default)s; a run takes at "
+                   f"most {MAX_RUN_TRIALS:,} trials, cells x objects x trials)")
     p.add_argument("--out", type=Path, default=None,
                    help="folder to write into (default results/reproduce, or "
                    "results/sweep_KIND with --sweep)")
@@ -86,7 +92,8 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="objects to test: names or sets (paper5, ycb20), space- or comma-separated "
                    "(default: every object of the test database)")
     p.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
-                   help="grasps before a trial is a budget-out (default %(default)s)")
+                   help="grasps before a trial is a budget-out (default %(default)s, at "
+                   f"most {MAX_BUDGET:,})")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of each object's first trial; trial k uses seed + k (default 0)")
     p.add_argument("--config", type=Path, metavar="YAML",
