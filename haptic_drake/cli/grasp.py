@@ -51,6 +51,7 @@ def write_render(path: Path, object_name: str, positions: Any, contacts: Any, co
     from haptic_drake.fileio import disk_full_in, disk_full_message
     from haptic_drake.sim.render import render_grasp
 
+    sys.stdout.flush()  # the result out first, whatever happens to the picture
     try:
         render_grasp(object_name, positions, contacts, path, config, title=title)
     except (OSError, OutputPathError) as e:

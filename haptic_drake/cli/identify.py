@@ -188,7 +188,6 @@ def run_identify_physics(args: argparse.Namespace) -> int:
     if args.render is not None and runner.last_read_positions is not None:
         from haptic_drake.cli.grasp import write_render
 
-        sys.stdout.flush()  # the result first: a failed picture must not hide it
         rendered = write_render(args.render, trial.object, runner.last_read_positions,
                                 runner.last_read_contacts, runner.parts.config,
                                 title=f"{trial.object}, grasp {trial.grasps} ({between})")
