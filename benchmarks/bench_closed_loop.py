@@ -87,7 +87,8 @@ class BareLoop:
         plant = scene.plant
         driver = builder.AddSystem(BarrettHandDriver(plant, scene.hand, config.scene.hand))
         lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
-        self.cycler = builder.AddSystem(GraspCycler(config.cycle, loop, scene.approach, lift))
+        self.cycler = builder.AddSystem(GraspCycler(config.cycle, loop, scene.approach, lift,
+                                                       time_step=plant.time_step()))
         extractor = builder.AddSystem(ContactExtractor(plant, scene.hand, scene.object_body))
         if random_yaws:
             t = self.cycler.timing

@@ -18,6 +18,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from haptic_drake.cli.identify import belief_columns
 from haptic_drake.config import GraspConfig
 from haptic_drake.data import load
 from haptic_drake.data.defaults import RING, default_path
@@ -48,7 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     plant = scene.plant
     driver = builder.AddNamedSystem("hand_driver", BarrettHandDriver(plant, scene.hand, config.scene.hand))
     lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
-    cycler = builder.AddNamedSystem("grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift))
+    cycler = builder.AddNamedSystem("grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift,
+                                                                    time_step=plant.time_step()))
     extractor = builder.AddNamedSystem(
         "contact_extractor", ContactExtractor(plant, scene.hand, scene.object_body, config.contacts))
     sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
@@ -90,14 +92,16 @@ def main(argv: list[str] | None = None) -> int:
     simulator.Initialize()
     simulator.AdvanceTo(args.grasps * t.period + 1e-9)
 
-    short = [o.split("_", 1)[1][:10] for o in ring.objects]
+    short = belief_columns(ring.objects)
+    widths = [max(10, len(s)) for s in short]
     print(f"{scene.object_info.ycb_id}: belief after each grasp, PN and P side by side")
-    print("grasp  method " + " ".join(f"{s:>10}" for s in short))
+    print("grasp  method " + " ".join(f"{s:>{w}}" for s, w in zip(short, widths)))
     logs = {m: lg.FindLog(context) for m, lg in loggers.items()}
     for k in range(1, args.grasps + 1):  # the sample at k * period follows grasp k
         for m, log in logs.items():
             column = int(np.argmin(np.abs(log.sample_times() - k * t.period)))
-            print(f"{k:5d}  {m:>6} " + " ".join(f"{b:10.4f}" for b in log.data()[:, column]))
+            row = log.data()[:, column]
+            print(f"{k:5d}  {m:>6} " + " ".join(f"{b:{w}.4f}" for b, w in zip(row, widths)))
     return 0
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
 from haptic_drake.data.defaults import RING, default_path
 from haptic_drake.diagrams import load_recognition_config, make_physics_loop
@@ -52,15 +53,16 @@ def main(argv: list[str] | None = None) -> int:
     runner = setup.runner
     if args.graphviz is not None:
         args.graphviz.write_text(runner.parts.diagram.GetGraphvizString(max_depth=1))
-    objects = [o.split("_", 1)[1][:10] for o in runner.parts.classifier.objects]
+    objects = belief_columns(runner.parts.classifier.objects)
+    widths = [max(10, len(o)) for o in objects]
     print(f"{runner.object_id} in physics, {args.method}/{args.exploration}, between grasps: "
           f"{args.between}")
-    print("grasp  rel. yaw  object x, y mm  " + " ".join(f"{o:>10}" for o in objects))
+    print("grasp  rel. yaw  object x, y mm  " + " ".join(f"{o:>{w}}" for o, w in zip(objects, widths)))
 
     def progress(grasp: int, partial) -> None:
         x, y = (1000 * v for v in partial.object_poses[-1][:2])
         print(f"{grasp:5d}  {partial.poses_deg[-1]:8.1f}  {x:6.2f} {y:6.2f}   "
-              + " ".join(f"{b:10.4f}" for b in partial.beliefs[-1]), flush=True)
+              + " ".join(f"{b:{w}.4f}" for b, w in zip(partial.beliefs[-1], widths)), flush=True)
 
     result = runner.run(seed=args.seed, budget=args.budget, between=args.between,
                         progress=progress)

@@ -294,6 +294,7 @@ def identify_from_files(
     config = load_recognition_config(config_path, method, likelihood)
     validate_strategy(exploration)
     validate_threshold(config.threshold if threshold is None else threshold)
+    validate_seed(seed)
     if budget < 1:
         raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
@@ -585,6 +586,7 @@ def identify_in_physics_from_files(
     config = load_recognition_config(config_path, method, likelihood)
     validate_strategy(exploration)
     validate_threshold(config.threshold if threshold is None else threshold)
+    validate_seed(seed)
     validate_between(between)
     if budget < 1:
         raise ConfigError(f"budget must be >= 1 grasp, got {budget}")

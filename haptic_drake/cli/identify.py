@@ -25,10 +25,11 @@ examples:
   haptic-drake identify --physics --object mug --exploration active --threshold 0.95 --seed 3 --between shuffle
 
 Training defaults to the committed ring and jittered-ring databases; --replay (the grasps
-to recognise) defaults to the first training database. --physics grasps the object live
+to recognise) defaults to the first training database that holds the object. --physics grasps the object live
 instead (1.375 s of simulated time and 1-3 s of wall time per grasp; progress on
 stderr, one line per grasp, except when --json goes to a pipe). Exit status: 0 decided,
-1 the budget ran out before any belief passed the threshold, 2 bad input.
+1 the budget ran out before any belief passed the threshold (or the --render picture
+could not be written), 2 bad input, 130 interrupted.
 """
 
 

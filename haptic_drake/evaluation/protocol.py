@@ -24,6 +24,7 @@ from haptic_drake.catalog import resolve_objects
 from haptic_drake.errors import ConfigError, UsageError
 from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.recognition.config import LIKELIHOODS, METHODS, RecognitionConfig
+from haptic_drake.seeds import validate_seed
 
 THRESHOLDS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
 """The paper's beta values (section IV-C)."""
@@ -126,8 +127,7 @@ class ProtocolSpec:
             raise UsageError(f"trials must be >= 1, got {self.trials}")
         if self.budget < 1:
             raise UsageError(f"budget must be >= 1 grasp, got {self.budget}")
-        if self.first_seed < 0:
-            raise UsageError(f"the first seed must be >= 0, got {self.first_seed}")
+        validate_seed(self.first_seed, "the first seed")
         ts = self.thresholds
         if not ts or list(ts) != sorted(set(ts)) or not all(0.0 < t < 1.0 for t in ts):
             raise UsageError(f"thresholds must be increasing, distinct and in (0, 1), got {ts}")
