@@ -63,7 +63,10 @@ the support (bottom centre), +z up; the mug's handle points along +x.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 from haptic_drake.errors import UnknownObjectError
 
@@ -79,11 +82,29 @@ class ObjectInfo:
     size: tuple[float, float, float]
     """Axis-aligned bounding box (x, y, z) of the model in its frame O, metres (the
     generated model spans exactly this box)."""
+    model_file: str | None = None
+    """A user catalogue's object (:mod:`haptic_drake.object_catalog`): the absolute path
+    of its SDFormat/URDF model (generated into the catalogue's cache folder, or the
+    user's own model taken as it is). None: a built-in object, in the package."""
+    body_name: str | None = None
+    """The model's body that is the object (None: the body named by ``ycb_id``)."""
 
     @property
     def model_url(self) -> str:
-        """Drake package URL of the object's SDFormat file."""
+        """Drake URL of the object's model: ``package://`` for a built-in object,
+        ``file://`` for a user catalogue's."""
+        if self.model_file is not None:
+            return Path(self.model_file).as_uri()
         return f"package://haptic_drake/ycb/{self.ycb_id}/{self.ycb_id}.sdf"
+
+    @property
+    def body(self) -> str:
+        """Name of the object's body in its model."""
+        return self.body_name or self.ycb_id
+
+    @property
+    def builtin(self) -> bool:
+        return self.model_file is None
 
     @property
     def height(self) -> float:
@@ -137,16 +158,112 @@ OBJECT_SET_HELP = (
 """One help text for every ``--objects`` option."""
 
 
-def known_names() -> list[str]:
-    """Every accepted object name: YCB ids and aliases (set names are not object names)."""
-    return [n for o in OBJECTS for n in (o.ycb_id, o.alias)]
+CATALOG_ENV = "HAPTIC_DRAKE_CATALOG"
+"""Environment variable naming a user catalogue file (:func:`use_catalog`); spawned worker
+processes inherit it, so they know the same objects."""
+
+
+@dataclass(frozen=True)
+class UserCatalog:
+    """What a user catalogue file adds (:func:`haptic_drake.object_catalog.catalog_objects`)."""
+
+    path: Path
+    objects: tuple[ObjectInfo, ...]
+    sets: dict[str, tuple[str, ...]]
+    approaches: dict[str, Any]
+    """YCB id -> its :class:`~haptic_drake.config.ApproachConfig` (the entry's own, or
+    one derived from its size)."""
+
+
+_user_cache: dict[str, UserCatalog] = {}
+_loading: set[str] = set()
+
+
+def use_catalog(path: str | Path | None) -> None:
+    """Make a user catalogue file's objects known beside the built-in twenty (None: only
+    the built-in ones). Process-wide (the ``--catalog`` option and ``HAPTIC_DRAKE_CATALOG``
+    do this); it sets the environment variable so that spawned workers see it too. The
+    file is read (and its models built) when an object is first looked up."""
+    if path is None or str(path) == "":
+        os.environ.pop(CATALOG_ENV, None)
+    else:
+        os.environ[CATALOG_ENV] = str(Path(path).expanduser().resolve())
+
+
+def active_catalog() -> Path | None:
+    """The user catalogue file in use (:func:`use_catalog`), or None."""
+    value = os.environ.get(CATALOG_ENV, "").strip()
+    return Path(value).expanduser().resolve() if value else None
+
+
+def user_catalog() -> UserCatalog | None:
+    """The active user catalogue, read (and its models built) on first use; None if none."""
+    path = active_catalog()
+    if path is None:
+        return None
+    try:  # a file changed since it was read (``objects add``) is read again
+        stat = path.stat()
+        key = f"{path}:{stat.st_mtime_ns}:{stat.st_size}"
+    except OSError:
+        key = str(path)
+    if key not in _user_cache:
+        if key in _loading:  # a lookup made while the file is read: the built-in only
+            return None
+        from haptic_drake.object_catalog import catalog_objects  # pydrake, trimesh: lazy
+
+        _loading.add(key)
+        try:
+            loaded = catalog_objects(path)
+        finally:
+            _loading.discard(key)
+        _user_cache.clear()
+        _user_cache[key] = loaded
+    return _user_cache[key]
+
+
+def forget_catalogs() -> None:
+    """Drop what was read of user catalogue files (they are read again when next used)."""
+    _user_cache.clear()
+
+
+def user_objects() -> tuple[ObjectInfo, ...]:
+    """The active user catalogue's objects (:func:`use_catalog`), in the file's order."""
+    user = user_catalog()
+    return user.objects if user is not None else ()
+
+
+def all_objects() -> tuple[ObjectInfo, ...]:
+    """The built-in twenty, then the active user catalogue's objects."""
+    return OBJECTS + user_objects()
+
+
+def object_sets() -> dict[str, tuple[str, ...]]:
+    """:data:`OBJECT_SETS`, plus the sets the active user catalogue names."""
+    user = user_catalog()
+    return {**OBJECT_SETS, **(user.sets if user is not None else {})}
+
+
+def known_names(include_user: bool = False) -> list[str]:
+    """Every accepted object name: YCB ids and aliases (set names are not object names);
+    the built-in objects' only unless ``include_user`` (reading the user catalogue)."""
+    objects = all_objects() if include_user else OBJECTS
+    return [n for o in objects for n in (o.ycb_id, o.alias)]
+
+
+def _number(ycb_id: str) -> int | None:
+    head = ycb_id[:3]
+    return int(head) if head.isdigit() else None
 
 
 def resolve_object(name: str) -> ObjectInfo:
     """Find an object by YCB id (``025_mug``), alias (``mug``) or bare id number (``25``)."""
     key = name.strip().lower()
-    found = [o for o in OBJECTS if key in (o.ycb_id, o.alias)] or [
-        o for o in OBJECTS if key.isdigit() and int(key) == int(o.ycb_id[:3])]
+    builtin = [o for o in OBJECTS if key in (o.ycb_id, o.alias)]
+    if builtin:  # never reads a user catalogue (its names cannot be these)
+        return builtin[0]
+    objects = all_objects()
+    found = [o for o in objects if key in (o.ycb_id.lower(), o.alias.lower())] or [
+        o for o in objects if key.isdigit() and int(key) == _number(o.ycb_id)]
     if len(found) == 1:
         return found[0]
     if found:  # a bare number shared by several objects (65: the stacking cups)
@@ -154,8 +271,8 @@ def resolve_object(name: str) -> ObjectInfo:
             f"ambiguous object {name!r}: " + ", ".join(o.ycb_id for o in found))
     raise UnknownObjectError(
         f"unknown object {name!r}; known objects: "
-        + ", ".join(f"{o.ycb_id} ({o.alias})" for o in OBJECTS)
-        + "; object sets: " + ", ".join(OBJECT_SETS)
+        + ", ".join(f"{o.ycb_id} ({o.alias})" for o in objects)
+        + "; object sets: " + ", ".join(object_sets())
     )
 
 
@@ -164,10 +281,11 @@ def object_set(name: str) -> list[ObjectInfo]:
     key = name.strip().lower()
     if key == "all":
         key = DEFAULT_OBJECT_SET
-    if key not in OBJECT_SETS:
+    sets = object_sets()
+    if key not in sets:
         raise UnknownObjectError(
-            f"unknown object set {name!r}; object sets: " + ", ".join(OBJECT_SETS))
-    return [resolve_object(i) for i in OBJECT_SETS[key]]
+            f"unknown object set {name!r}; object sets: " + ", ".join(sets))
+    return [resolve_object(i) for i in sets[key]]
 
 
 def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[ObjectInfo]:
@@ -188,8 +306,9 @@ def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[Obj
     if not items:
         return object_set(DEFAULT_OBJECT_SET)
     out: list[ObjectInfo] = []
+    sets = object_sets()
     for item in items:
         key = item.lower()
-        found = object_set(key) if key in OBJECT_SETS or key == "all" else [resolve_object(item)]
+        found = object_set(key) if key in sets or key == "all" else [resolve_object(item)]
         out.extend(o for o in found if o not in out)
     return out

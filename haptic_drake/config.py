@@ -159,6 +159,13 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
     }
 
 
+def _catalog_approaches() -> Dict[str, ApproachConfig]:
+    """The active user catalogue's objects' approaches (haptic_drake.object_catalog)."""
+    from haptic_drake.object_catalog import user_approaches
+
+    return user_approaches()
+
+
 @dataclass
 class FeetConfig:
     """Three small compliant feet the scene adds to a *rigid* object's body at build time
@@ -327,7 +334,7 @@ class SceneConfig:
     table: TableConfig = field(default_factory=TableConfig)
     wrist: WristConfig = field(default_factory=WristConfig)
     hand: HandConfig = field(default_factory=HandConfig)
-    approaches: Dict[str, ApproachConfig] = field(default_factory=_default_approaches)
+    approaches: Dict[str, ApproachConfig] = field(default_factory=lambda: _default_approaches() | _catalog_approaches())
     hand_gravity: bool = False
     """The wrist stands for a gravity-compensated arm, so the hand feels no gravity."""
     object_resolution_hint: float | None = 0.01

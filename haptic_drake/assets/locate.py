@@ -33,7 +33,18 @@ def add_package(package_map: PackageMap) -> None:
 
 
 def resolve_url(url: str) -> Path:
-    """Turn a ``package://haptic_drake/...`` URL into a file path, checking it exists."""
+    """Turn a ``package://haptic_drake/...`` URL (a built-in model) or a ``file://`` URL
+    (a user catalogue's model, :mod:`haptic_drake.object_catalog`) into a file path,
+    checking it exists."""
+    if url.startswith("file://"):
+        from urllib.parse import unquote, urlparse
+
+        path = Path(unquote(urlparse(url).path))
+        if not path.is_file():
+            raise ModelFileError(
+                f"model file missing: {path} (from {url}); a generated model is rebuilt "
+                "when its catalogue is next read (delete its cache folder to force it)")
+        return path
     prefix = f"package://{PACKAGE_NAME}/"
     if not url.startswith(prefix):
         raise ModelFileError(f"not a {PACKAGE_NAME} package URL: {url!r}")

@@ -227,6 +227,17 @@ def _parse_model(parser: Parser, url: str) -> list[ModelInstanceIndex]:
         raise ModelFileError(f"malformed model file {path}: {err}") from None
 
 
+def _object_body(plant: MultibodyPlant, info: ObjectInfo, obj: ModelInstanceIndex) -> Body:
+    """The object's body in its model (a user's model may name it otherwise: its entry's
+    ``body``)."""
+    if not plant.HasBodyNamed(info.body, obj):
+        names = [plant.get_body(b).name() for b in plant.GetBodyIndices(obj)]
+        raise ModelFileError(
+            f"model {info.model_url} has no body {info.body!r} (its bodies: {', '.join(names)}); "
+            "name the object's body in its catalogue entry (body: ...)")
+    return plant.GetBodyByName(info.body, obj)
+
+
 def add_barrett_hand(
     plant: MultibodyPlant, weld_palm_to_world: bool = False, gains: HandConfig | None = None
 ) -> ModelInstanceIndex:
@@ -263,7 +274,7 @@ def add_grasp_scene(
     (obj,) = _parse_model(parser, info.model_url)
 
     table = _add_table(plant, config)
-    object_body = plant.GetBodyByName(info.ycb_id, obj)
+    object_body = _object_body(plant, info, obj)
     if config.object_resolution_hint is not None:
         inspector = scene_graph.model_inspector()
         compliant = [g for g in plant.GetCollisionGeometriesForBody(object_body)

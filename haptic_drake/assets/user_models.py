@@ -1,0 +1,253 @@
+"""A user catalogue entry's Drake model: a scanned or CAD mesh made into an SDFormat file.
+
+The mesh is read with trimesh (OBJ, STL, PLY, glTF/GLB), scaled to metres, cleaned
+(duplicate vertices merged, so that a scan's seams close; degenerate and repeated
+triangles dropped), turned to its stance and moved so that its footprint's centre is at
+the origin and its lowest point at z = 0, as the built-in objects' frames are. The
+cleaned mesh is written as an OBJ next to an SDF that uses it for both visual and
+collision, into the catalogue's cache folder; the SDF is an ordinary Drake model (load it
+with ``Parser.AddModels(url="file://...")`` in any diagram). A fact file ``<id>.json``
+records what was done (the inertia's source, the repairs) and the hash of the inputs:
+models are rebuilt only when the entry or the mesh file changes, and are written the same
+bytes every time (fixed number formats), so their hashes are stable.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from haptic_drake.assets.sdf_format import (
+    ContactProperties,
+    Inertial,
+    fixed,
+    inertial_xml,
+    proximity_xml,
+)
+from haptic_drake.assets.ycb import materials as m
+from haptic_drake.catalog import ObjectInfo
+from haptic_drake.errors import OutputPathError
+from haptic_drake.fileio import atomic_write_text
+from haptic_drake.object_catalog import UNITS, CatalogObject, MeshFileError, check_inertia
+
+GENERATOR_VERSION = 1
+"""Bumped when what this module writes changes, so that caches are rebuilt."""
+
+MAX_SIZE = 2.0
+"""A mesh larger than this (m) is taken for one in the wrong units."""
+MIN_SIZE = 0.005
+"""A mesh smaller than this (m) is taken for one in the wrong units."""
+
+
+def load_mesh(path: Path, units: str) -> tuple[trimesh.Trimesh, list[str]]:
+    """Read and clean a mesh file, in metres; returns it and the repairs made. One clear
+    :class:`MeshFileError` naming the file for a mesh that cannot be used."""
+    try:
+        mesh = trimesh.load(str(path), force="mesh", process=False)
+    except Exception as err:  # trimesh raises many kinds for a bad file
+        raise MeshFileError(f"mesh file {path}: cannot be read: {' '.join(str(err).split())}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise MeshFileError(f"mesh file {path}: no triangles in it")
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise MeshFileError(f"mesh file {path}: non-finite vertex coordinates")
+    mesh.apply_scale(UNITS[units])
+    repairs = []
+    n_vertices = len(mesh.vertices)
+    mesh.merge_vertices()
+    if len(mesh.vertices) < n_vertices:
+        repairs.append(f"merged {n_vertices - len(mesh.vertices)} duplicate vertices")
+    n_faces = len(mesh.faces)
+    mesh.update_faces(mesh.nondegenerate_faces(height=1e-9))
+    mesh.update_faces(mesh.unique_faces())
+    mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) < n_faces:
+        repairs.append(f"dropped {n_faces - len(mesh.faces)} degenerate or repeated triangles")
+    if len(mesh.faces) < 4:
+        raise MeshFileError(f"mesh file {path}: fewer than 4 usable triangles")
+    extent = float(np.max(mesh.extents))
+    if extent > MAX_SIZE or extent < MIN_SIZE:
+        raise MeshFileError(
+            f"mesh file {path}: {extent:.4g} m across with units: {units}; "
+            f"set units to {'mm' if units == 'm' and extent > MAX_SIZE else 'm'} "
+            "(the mesh file's own length unit)")
+    if mesh.is_watertight and not mesh.is_winding_consistent:
+        trimesh.repair.fix_winding(mesh)
+        repairs.append("made the triangle winding consistent")
+    if mesh.is_watertight and mesh.is_winding_consistent and mesh.volume < 0:
+        mesh.invert()
+        repairs.append("turned the triangles outward")
+    return mesh, repairs
+
+
+def stand(mesh: trimesh.Trimesh, rpy_deg: list[float] | None) -> tuple[trimesh.Trimesh, list[float]]:
+    """Turn a mesh to its stance, then move its footprint's centre to the origin and its
+    lowest point to z = 0; returns it and the offset applied after the turn (m)."""
+    if rpy_deg is not None:
+        from pydrake.math import RollPitchYaw, RotationMatrix
+
+        R = RotationMatrix(RollPitchYaw(np.radians(np.asarray(rpy_deg, dtype=float)))).matrix()
+        transform = np.eye(4)
+        transform[:3, :3] = R
+        mesh.apply_transform(transform)
+    low, high = mesh.bounds
+    offset = -np.array([(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, low[2]])
+    mesh.apply_translation(offset)
+    return mesh, [float(v) for v in offset]
+
+
+def inertial_of(mesh: trimesh.Trimesh, entry: CatalogObject) -> tuple[Inertial, str, float]:
+    """Uniform-density inertia at the entry's mass: from the mesh's volume when it is
+    watertight, else from its convex hull; or the entry's own inertia (about the COM of
+    the same solid). Returns it, where it came from, and that solid's volume (m^3)."""
+    if mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0:
+        solid, source = mesh, "mesh volume (watertight)"
+    else:
+        solid, source = mesh.convex_hull, "convex hull (the mesh is not watertight)"
+    props = trimesh.triangles.mass_properties(solid.triangles, density=1.0, skip_inertia=False)
+    volume = float(props["volume"])
+    if not volume > 0:
+        raise MeshFileError(f"mesh file {entry.mesh}: encloses no volume (a flat or open sheet)")
+    com = tuple(float(c) for c in props["center_mass"])
+    if entry.inertia is not None:
+        ixx, iyy, izz, ixy, ixz, iyz = entry.inertia
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+        source = "given in the catalogue (centre of mass from the " + source.split(" (")[0] + ")"
+    else:
+        inertia = np.asarray(props["inertia"], dtype=float) * (entry.mass / volume)
+    return Inertial(entry.mass, com, inertia), source, volume
+
+
+def contact_of(entry: CatalogObject) -> ContactProperties:
+    """The entry's proximity properties (built-in objects' materials where unset)."""
+    mu_d = entry.friction if entry.friction is not None else m.MU_DYNAMIC
+    mu_s = entry.friction if entry.friction is not None else m.MU_STATIC
+    if entry.contact == "compliant":
+        d = entry.dissipation if entry.dissipation is not None else m.SOFT_DISSIPATION
+        return ContactProperties(True, d, mu_d, mu_s, entry.hydroelastic_modulus)
+    d = entry.dissipation if entry.dissipation is not None else m.RIGID_DISSIPATION
+    return ContactProperties(False, d, mu_d, mu_s)
+
+
+def obj_text(mesh: trimesh.Trimesh, name: str, source: str) -> str:
+    """OBJ text: vertices in metres with 6 decimals, 1-based triangles (one text per mesh)."""
+    lines = [
+        f"# {name}: generated by haptic_drake.assets.user_models from {source}; do not edit.",
+        "# Units: metres. Frame: origin at the footprint's centre, lowest point z = 0, +z up.",
+        f"# {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles.",
+    ]
+    lines += [f"v {fixed(x)} {fixed(y)} {fixed(z)}" for x, y, z in mesh.vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in mesh.faces]
+    return "\n".join(lines) + "\n"
+
+
+def sdf_text(oid: str, obj_name: str, inertial: Inertial, contact: ContactProperties,
+             note: str) -> str:
+    """The SDF: one link named by the id, the mesh as visual and as collision geometry
+    (a compliant object's collision is the mesh's convex hull, ``drake:declare_convex``)."""
+    convex = "<drake:declare_convex/>" if contact.compliant else ""
+    return (
+        '<?xml version="1.0"?>\n'
+        f"<!-- {oid}: {note}\n"
+        "     Generated by haptic_drake.assets.user_models from a catalogue entry; do not\n"
+        "     edit (it is rebuilt when the entry changes). Frame: origin at the footprint's\n"
+        "     centre, lowest point at z = 0, +z up. -->\n"
+        '<sdf version="1.9" xmlns:drake="http://drake.mit.edu">\n'
+        f'  <model name="{oid}">\n'
+        f'    <link name="{oid}">\n'
+        + inertial_xml(inertial, "      ")
+        + '      <visual name="visual">\n'
+        f"        <geometry><mesh><uri>{obj_name}</uri></mesh></geometry>\n"
+        "        <material><diffuse>0.6 0.6 0.65 1</diffuse></material>\n"
+        "      </visual>\n"
+        '      <collision name="collision">\n'
+        f"        <geometry><mesh><uri>{obj_name}</uri>{convex}</mesh></geometry>\n"
+        + proximity_xml(contact, "        ")
+        + "      </collision>\n"
+        "    </link>\n"
+        "  </model>\n"
+        "</sdf>\n"
+    )
+
+
+def _inputs_key(entry: CatalogObject, source: Path) -> str:
+    record = {k: v for k, v in asdict(entry).items()
+              if k not in ("approach", "three_finger_rate", "alias")}
+    h = hashlib.sha256(json.dumps({"entry": record, "version": GENERATOR_VERSION},
+                                  sort_keys=True, default=str).encode())
+    h.update(source.read_bytes())
+    return h.hexdigest()
+
+
+def _write(path: Path, text: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, text)
+    except OSError as err:
+        raise OutputPathError(
+            f"cannot write the generated model {path}: {err.strerror or err}; set "
+            "HAPTIC_DRAKE_CACHE to a folder you can write") from None
+
+
+def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> dict[str, Any]:
+    """Generate (or find up to date in ``cache``) the model of a mesh entry; returns its
+    facts (``size``, ``sdf``, ``inertia_source``, ``repairs``, ...)."""
+    source = (catalog_path.parent / entry.mesh).resolve()
+    folder = cache / entry.id
+    facts_file = folder / f"{entry.id}.json"
+    key = _inputs_key(entry, source)
+    try:
+        facts = json.loads(facts_file.read_text(encoding="utf-8"))
+        if facts.get("inputs") == key and all((folder / f).is_file() for f in facts["files"]):
+            return facts
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    mesh, repairs = load_mesh(source, entry.units)
+    mesh, offset = stand(mesh, entry.stance_rpy_deg)
+    inertial, inertia_source, volume = inertial_of(mesh, entry)
+    if entry.inertia is not None:
+        check_inertia(entry.inertia, f"catalogue file {catalog_path}: object {entry.id}")
+    contact = contact_of(entry)
+    obj_name, sdf_name = f"{entry.id}.obj", f"{entry.id}.sdf"
+    size = [float(fixed(v)) for v in mesh.extents]
+    note = (f"from {source.name} ({entry.units}), {entry.contact}"
+            + (" (collision: the mesh's convex hull)" if contact.compliant else "")
+            + f"; inertia: {inertia_source}.")
+    _write(folder / obj_name, obj_text(mesh, entry.id, source.name))
+    _write(folder / sdf_name, sdf_text(entry.id, obj_name, inertial, contact, note))
+    facts = {
+        "inputs": key, "files": [sdf_name, obj_name], "sdf": sdf_name, "size": size,
+        "source": str(source), "watertight": bool(mesh.is_watertight),
+        "inertia_source": inertia_source, "volume_m3": volume,
+        "offset_m": offset, "repairs": repairs, "faces": len(mesh.faces),
+    }
+    _write(facts_file, json.dumps(facts, indent=1, sort_keys=True) + "\n")
+    return facts
+
+
+def build_object(entry: CatalogObject, catalog_path: Path, cache: Path) -> ObjectInfo:
+    """The :class:`ObjectInfo` of a catalogue entry, its model built if it is a mesh."""
+    alias = entry.alias or entry.id
+    if entry.model:
+        model = (catalog_path.parent / entry.model).resolve()
+        return ObjectInfo(entry.id, alias, float(entry.mass), tuple(float(s) for s in entry.size),
+                          model_file=str(model), body_name=entry.body or None)
+    facts = build_mesh_model(entry, catalog_path, cache)
+    return ObjectInfo(entry.id, alias, float(entry.mass), tuple(facts["size"]),
+                      model_file=str(cache / entry.id / facts["sdf"]))
+
+
+def mesh_facts(info: ObjectInfo) -> dict[str, Any] | None:
+    """The fact file of a generated model (None for a built-in object or a model taken as it is)."""
+    if info.model_file is None:
+        return None
+    path = Path(info.model_file).with_suffix(".json")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None

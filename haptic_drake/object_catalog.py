@@ -1,0 +1,316 @@
+"""A user's object catalogue file: their own meshes and models beside the built-in twenty.
+
+A catalogue is a YAML file (read with ``pydrake.common.yaml.yaml_load_typed`` into
+:class:`ObjectCatalog`, like the configs) that lists objects and, optionally, named sets
+of them. Each object is a mesh file (OBJ, STL, PLY, glTF/GLB; read with trimesh) from
+which a Drake model is generated into a cache folder, or an SDFormat/URDF model taken as
+it is. Paths are relative to the catalogue file. The format is documented in
+``docs/objects.md``; ``haptic-drake objects add`` writes entries, ``objects check`` tries
+them.
+
+No ``from __future__ import annotations`` here: pydrake's YAML reads real field types.
+
+Every problem with a file or an entry is a :class:`CatalogError` (one line naming the
+catalogue file, the object and the field, or the mesh file).
+"""
+
+import hashlib
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from haptic_drake.catalog import OBJECT_SETS, OBJECTS, ObjectInfo, UserCatalog
+from haptic_drake.config import ApproachConfig
+from haptic_drake.errors import HapticDrakeError
+from haptic_drake.fileio import atomic_write_text
+
+CACHE_ENV = "HAPTIC_DRAKE_CACHE"
+"""Environment variable naming the folder generated models go into (default: a folder
+``<catalogue stem>_models`` next to the catalogue file)."""
+
+MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb")
+MODEL_SUFFIXES = (".sdf", ".urdf")
+UNITS = {"m": 1.0, "mm": 1e-3}
+CONTACTS = ("rigid", "compliant")
+
+
+class CatalogError(HapticDrakeError, ValueError):
+    """A catalogue file or one of its entries that cannot be used (names file and field)."""
+
+
+class MeshFileError(CatalogError):
+    """A mesh file that cannot be read or made into a model (names the mesh file)."""
+
+
+@dataclass
+class CatalogObject:
+    """One object of a catalogue file (see ``docs/objects.md``)."""
+
+    id: str = ""
+    """The object's id, as ``--objects`` and the databases name it (e.g.
+    ``006_mustard_bottle``); letters, digits, ``_`` and ``-``."""
+    alias: str = ""
+    """A short second name (default: the id)."""
+    mesh: str = ""
+    """Mesh file (OBJ, STL, PLY, glTF/GLB), relative to the catalogue file: a model is
+    generated from it. Exactly one of ``mesh`` and ``model``."""
+    model: str = ""
+    """SDFormat or URDF model file taken as it is (its frame must already have the
+    origin at the bottom centre, +z up); needs ``size``."""
+    units: str = "m"
+    """The mesh file's length unit: ``m`` or ``mm`` (scans are often in mm)."""
+    mass: float = 0.0
+    """Mass in kg (> 0)."""
+    inertia: Optional[list[float]] = None
+    """Rotational inertia about the centre of mass in the object's frame (after the
+    stance), kg m^2, as ``[ixx, iyy, izz, ixy, ixz, iyz]``; unset: computed from the
+    mesh's volume if it is watertight, else from its convex hull (the check says which)."""
+    contact: str = "rigid"
+    """``rigid`` (rigid hydroelastic surface mesh: the hand's fingers are compliant) or
+    ``compliant`` (compliant hydroelastic convex hull of the mesh: Drake 1.51 makes a
+    compliant volume only from a tetrahedral .vtk or a convex shape)."""
+    hydroelastic_modulus: Optional[float] = None
+    """Pa; required by ``compliant`` (the foam brick: 2e5, a ball: 1e6-1e7)."""
+    dissipation: Optional[float] = None
+    """Hunt-Crossley dissipation (s/m); unset: the built-in objects' (2 rigid, 5 compliant)."""
+    friction: Optional[float] = None
+    """Coulomb friction (static = dynamic); unset: the built-in objects' 0.8."""
+    stance_rpy_deg: Optional[list[float]] = None
+    """How the object stands: roll, pitch, yaw (deg, fixed axes x then y then z) applied
+    to the mesh; unset: as given. Then the frame is moved so that the centre of the
+    footprint (of the bounding box in x, y) is at the origin and the lowest point at z = 0."""
+    size: Optional[list[float]] = None
+    """Bounding box (x, y, z), m: required for a ``model``, computed for a ``mesh``."""
+    body: str = ""
+    """A ``model``'s body that is the object (default: the id)."""
+    approach: Optional[ApproachConfig] = None
+    """How the hand approaches it; unset: a top approach derived from its height."""
+    three_finger_rate: Optional[float] = None
+    """Fraction of grasps with all three fingers on it, as ``objects check`` measured
+    (a record; nothing reads it)."""
+
+
+@dataclass
+class ObjectCatalog:
+    """A catalogue file: objects, and named sets of their ids (or built-in names)."""
+
+    objects: list[CatalogObject] = field(default_factory=list)
+    sets: dict[str, list[str]] = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def read_catalog(path: "str | Path") -> ObjectCatalog:
+    """Read and check a catalogue file (the models are not built: :func:`catalog_objects`)."""
+    path = Path(path)
+    where = f"catalogue file {path}"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CatalogError(f"{where}: no such file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise CatalogError(f"{where}: cannot be read: {err}") from None
+    if not text.strip():
+        catalog = ObjectCatalog()
+    else:
+        try:
+            catalog = yaml_load_typed(schema=ObjectCatalog, data=text)
+        except yaml.YAMLError as err:
+            raise CatalogError(f"{where}: YAML syntax error: {' '.join(str(err).split())}") from None
+        except (RuntimeError, ValueError, TypeError) as err:
+            raise CatalogError(f"{where}: {' '.join(str(err).split())}") from None
+    check_catalog(catalog, path)
+    return catalog
+
+
+def _valid_id(text: str) -> bool:
+    return bool(text) and all(c.isalnum() or c in "_-." for c in text) and text[0] != "."
+
+
+def check_entry(obj: CatalogObject, catalog_path: Path) -> None:
+    """Refuse an entry that cannot become a model, naming the file, object and field."""
+    where = f"catalogue file {catalog_path}: object {obj.id or '(no id)'}"
+    if not _valid_id(obj.id):
+        raise CatalogError(f"{where}: id must be letters, digits, '_', '-' or '.', got {obj.id!r}")
+    if obj.alias and not _valid_id(obj.alias):
+        raise CatalogError(f"{where}: alias must be letters, digits, '_', '-' or '.', got {obj.alias!r}")
+    if bool(obj.mesh) == bool(obj.model):
+        raise CatalogError(f"{where}: give exactly one of mesh (a mesh file) and model (an SDFormat/URDF file)")
+    source = catalog_path.parent / (obj.mesh or obj.model)
+    kind, suffixes = ("mesh", MESH_SUFFIXES) if obj.mesh else ("model", MODEL_SUFFIXES)
+    if source.suffix.lower() not in suffixes:
+        raise CatalogError(f"{where}: {kind} {source} must be one of {', '.join(suffixes)}")
+    if not source.is_file():
+        raise CatalogError(f"{where}: {kind} file {source} does not exist")
+    if obj.units not in UNITS:
+        raise CatalogError(f"{where}: units must be one of {', '.join(UNITS)}, got {obj.units!r}")
+    if not (math.isfinite(obj.mass) and obj.mass > 0):
+        raise CatalogError(f"{where}: mass must be > 0 kg, got {obj.mass:g}")
+    if obj.contact not in CONTACTS:
+        raise CatalogError(f"{where}: contact must be rigid or compliant, got {obj.contact!r}")
+    modulus = obj.hydroelastic_modulus
+    if obj.contact == "compliant" and not (modulus is not None and modulus > 0):
+        raise CatalogError(f"{where}: a compliant object needs hydroelastic_modulus > 0 (Pa)")
+    if obj.contact == "rigid" and modulus is not None:
+        raise CatalogError(f"{where}: hydroelastic_modulus is for a compliant object (contact: compliant)")
+    for name in ("dissipation", "friction"):
+        value = getattr(obj, name)
+        if value is not None and not value >= 0:
+            raise CatalogError(f"{where}: {name} must be >= 0, got {value:g}")
+    if obj.stance_rpy_deg is not None and len(obj.stance_rpy_deg) != 3:
+        raise CatalogError(f"{where}: stance_rpy_deg must be [roll, pitch, yaw] in degrees")
+    if obj.inertia is not None:
+        check_inertia(obj.inertia, where)
+    if obj.model and (obj.size is None or len(obj.size) != 3 or not all(s > 0 for s in obj.size)):
+        raise CatalogError(f"{where}: a model taken as it is needs size: [x, y, z] (m, > 0)")
+    if obj.mesh and (obj.size is not None or obj.body):
+        raise CatalogError(f"{where}: size and body are for a model; a mesh's are computed")
+
+
+def check_inertia(inertia: List[float], where: str) -> None:
+    """An inertia ``[ixx, iyy, izz, ixy, ixz, iyz]`` must be a physical one."""
+    import numpy as np
+
+    if len(inertia) != 6:
+        raise CatalogError(f"{where}: inertia must be [ixx, iyy, izz, ixy, ixz, iyz] (kg m^2)")
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    moments = np.linalg.eigvalsh(matrix)
+    a, b, c = sorted(moments)
+    if not (a > 0 and a + b >= c * (1 - 1e-9)):
+        raise CatalogError(
+            f"{where}: inertia is not a physical one (principal moments {a:.3g}, {b:.3g}, "
+            f"{c:.3g} kg m^2 must be > 0 and each at most the sum of the other two)")
+
+
+def check_catalog(catalog: ObjectCatalog, path: Path) -> None:
+    """Every entry (:func:`check_entry`), ids and aliases unique and not the built-in
+    ones, and every set's names known."""
+    taken = {n.lower(): "a built-in object" for o in OBJECTS for n in (o.ycb_id, o.alias)}
+    for obj in catalog.objects:
+        check_entry(obj, path)
+        for name in dict.fromkeys([obj.id, obj.alias or obj.id]):
+            if name.lower() in taken:
+                raise CatalogError(
+                    f"catalogue file {path}: object {obj.id}: the name {name!r} is already "
+                    f"{taken[name.lower()]}")
+            taken[name.lower()] = f"object {obj.id} of this file"
+    for name, members in catalog.sets.items():
+        if name.lower() in OBJECT_SETS or name.lower() == "all" or name.lower() in taken:
+            raise CatalogError(f"catalogue file {path}: set {name!r} is already a set or object name")
+        for member in members:
+            if member.lower() not in taken and member.lower() not in OBJECT_SETS:
+                raise CatalogError(f"catalogue file {path}: set {name}: unknown object {member!r}")
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def catalog_yaml(catalog: ObjectCatalog) -> str:
+    """YAML text of a catalogue, without the unset fields (what :func:`read_catalog` reads)."""
+    defaults = CatalogObject()
+
+    def entry(obj: CatalogObject) -> dict:
+        out = {}
+        for name in CatalogObject.__dataclass_fields__:
+            value = getattr(obj, name)
+            if value == getattr(defaults, name) and name not in ("id", "mass"):
+                continue
+            if isinstance(value, ApproachConfig):
+                base = ApproachConfig()
+                value = {k: getattr(value, k) for k in ApproachConfig.__dataclass_fields__
+                         if getattr(value, k) != getattr(base, k) or k == "height"}
+            out[name] = value
+        return out
+
+    data: dict = {"objects": [entry(o) for o in catalog.objects]}
+    if catalog.sets:
+        data["sets"] = {k: list(v) for k, v in catalog.sets.items()}
+    header = "# haptic-drake object catalogue (docs/objects.md); paths relative to this file.\n"
+    return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+
+def write_catalog(path: "str | Path", catalog: ObjectCatalog) -> None:
+    """Check then write a catalogue file atomically (never half a file on disk)."""
+    path = Path(path)
+    check_catalog(catalog, path)
+    atomic_write_text(path, catalog_yaml(catalog))
+
+
+# --------------------------------------------------------------------------- models
+
+
+def cache_dir(catalog_path: Path) -> Path:
+    """Where a catalogue's generated models go: ``$HAPTIC_DRAKE_CACHE/<stem>-<hash>`` or
+    ``<stem>_models`` next to the catalogue file (never inside the installed package)."""
+    catalog_path = Path(catalog_path).resolve()
+    root = os.environ.get(CACHE_ENV, "").strip()
+    if root:
+        tag = hashlib.sha256(str(catalog_path).encode()).hexdigest()[:8]
+        return Path(root).expanduser().resolve() / f"{catalog_path.stem}-{tag}"
+    return catalog_path.parent / f"{catalog_path.stem}_models"
+
+
+def default_approach(size: "tuple[float, float, float]") -> ApproachConfig:
+    """A top approach for an object nobody tuned: the palm surface 45 mm above its top, at
+    least 125 mm up (the built-in objects' tuned heights follow this within 10 mm but for
+    the flattest: docs/grasp_tuning.md), spread 0."""
+    return ApproachConfig(height=round(max(0.125, size[2] + 0.045), 4))
+
+
+def catalog_objects(path: "str | Path") -> UserCatalog:
+    """Read a catalogue file and build its objects' models (in the cache, when they are
+    missing or stale): what :func:`haptic_drake.catalog.use_catalog` makes known."""
+    from haptic_drake.assets.user_models import build_object  # trimesh: lazy
+
+    path = Path(path).resolve()
+    catalog = read_catalog(path)
+    objects, approaches = [], {}
+    for entry in catalog.objects:
+        info = build_object(entry, path, cache_dir(path))
+        objects.append(info)
+        approach = entry.approach if entry.approach is not None else default_approach(info.size)
+        approach.validate(info)
+        approaches[info.ycb_id] = approach
+    ids = {o.alias.lower(): o.ycb_id for o in objects} | {o.ycb_id.lower(): o.ycb_id for o in objects}
+    sets = {}
+    for name, members in catalog.sets.items():
+        sets[name.lower()] = tuple(ids.get(m.lower(), m) for m in members)
+    return UserCatalog(path=path, objects=tuple(objects), sets=sets, approaches=approaches)
+
+
+def object_model_files(info: ObjectInfo) -> List[Path]:
+    """The files a user object's grasps depend on: its SDF and mesh (generated), or its
+    own model file (taken as it is)."""
+    if info.model_file is None:
+        return []
+    model = Path(info.model_file)
+    if model.suffix == ".sdf" and (model.parent / f"{info.ycb_id}.json").is_file():
+        return sorted(p for p in model.parent.iterdir() if p.suffix in (".sdf", ".obj"))
+    return [model]
+
+
+def user_model_hashes() -> Dict[str, str]:
+    """SHA-256 of the active user catalogue's model files, keyed ``ycb/<id>/<file>`` like
+    the built-in objects' (so a database holds, and checks, exactly its objects')."""
+    from haptic_drake.catalog import user_objects
+
+    out = {}
+    for info in user_objects():
+        for f in object_model_files(info):
+            out[f"ycb/{info.ycb_id}/{f.name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
+    return out
+
+
+def user_approaches() -> Dict[str, ApproachConfig]:
+    """The active user catalogue's approaches (each entry's, or derived from its size)."""
+    from haptic_drake.catalog import user_catalog
+
+    user = user_catalog()
+    return dict(user.approaches) if user is not None else {}
