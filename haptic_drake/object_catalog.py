@@ -233,7 +233,19 @@ def catalog_yaml(catalog: ObjectCatalog) -> str:
     if catalog.sets:
         data["sets"] = {k: list(v) for k, v in catalog.sets.items()}
     header = "# haptic-drake object catalogue (docs/objects.md); paths relative to this file.\n"
-    return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    return header + yaml.dump(data, Dumper=_Dumper, sort_keys=False, default_flow_style=False)
+
+
+class _Dumper(yaml.SafeDumper):
+    """Block style, but a list of numbers or names on one line (``[0.0, 90.0, 0.0]``)."""
+
+
+def _list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(isinstance(v, (int, float, str)) for v in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_Dumper.add_representer(list, _list)
 
 
 def write_catalog(path: "str | Path", catalog: ObjectCatalog) -> None:

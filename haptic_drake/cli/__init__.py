@@ -20,12 +20,13 @@ from haptic_drake.cli.database import add_db_parser
 from haptic_drake.cli.grasp import add_grasp_parser
 from haptic_drake.cli.identify import add_identify_parser
 from haptic_drake.cli.models import add_models_parser
+from haptic_drake.cli.objects import add_objects_parser
 from haptic_drake.cli.reproduce import add_reproduce_parser
 from haptic_drake.errors import USER_ERRORS
 
 REGISTRARS = (
     add_grasp_parser, add_identify_parser, add_models_parser, add_collect_parser, add_db_parser,
-    add_reproduce_parser,
+    add_reproduce_parser, add_objects_parser,
 )
 """One per verb group, in ``--help`` order."""
 

@@ -46,6 +46,8 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
+    add_catalog_option(p)
     p.add_argument(
         "--objects",
         default=DEFAULT_OBJECT_SET,

@@ -37,6 +37,8 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
         "match the installed ones.",
         epilog=INFO_JSON_FIELDS,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
+    add_catalog_option(info)
     info.add_argument("file", type=Path, help="grasp database (.npz)")
     info.add_argument("--json", action="store_true", help="print JSON instead of a table")
     info.add_argument(
@@ -53,6 +55,7 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
         "status, reason (metres, newtons, palm frame P; empty cells where a finger has no "
         "contact).",
     )
+    add_catalog_option(export)
     export.add_argument("file", type=Path, help="grasp database (.npz)")
     export.add_argument("--csv", required=True, type=Path, metavar="OUT", help="CSV file to write")
     export.set_defaults(func=run_db_export)

@@ -100,6 +100,8 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
+    add_catalog_option(grasp)
     grasp.add_argument("--object", required=True,
                        help="YCB id or alias: 007_tuna_fish_can/tuna_can, 025_mug/mug, "
                        "024_bowl/bowl, 055_baseball/baseball, 061_foam_brick/foam_brick")

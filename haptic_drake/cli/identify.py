@@ -41,6 +41,8 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
         "after each grasp and the decision.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
+    add_catalog_option(p)
     p.add_argument("--object", required=True, help="the object in the hand (YCB id or alias)")
     p.add_argument("--method", default="PN", help=f"features: {', '.join(METHODS)} (default PN)")
     p.add_argument("--exploration", default="passive",

@@ -55,6 +55,8 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
         "tables and figures beside the paper's own numbers.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
+    add_catalog_option(p)
     p.add_argument("--trials", type=int, default=DEFAULT_TRIALS,
                    help="trials per object and cell (default %(default)s)")
     p.add_argument("--out", type=Path, default=None,

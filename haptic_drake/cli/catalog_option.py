@@ -1,0 +1,33 @@
+"""The ``--catalog FILE`` option every verb that names objects takes (issue 16).
+
+It makes a user catalogue file's objects known beside the built-in twenty
+(:func:`haptic_drake.catalog.use_catalog`), as the ``HAPTIC_DRAKE_CATALOG`` environment
+variable does; the option wins over the variable. The file is read when an object is
+first looked up, so a bad file is one ``haptic-drake: error:`` line like any bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+CATALOG_HELP = (
+    "a user catalogue file (YAML, docs/objects.md) whose objects are known beside the "
+    "built-in twenty (default: $HAPTIC_DRAKE_CATALOG, if set)"
+)
+
+
+class _UseCatalog(argparse.Action):
+    def __call__(self, parser: Any, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        from haptic_drake.catalog import forget_catalogs, use_catalog
+
+        setattr(namespace, self.dest, values)
+        forget_catalogs()
+        use_catalog(values)
+
+
+def add_catalog_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--catalog FILE`` to a verb's parser."""
+    parser.add_argument("--catalog", metavar="FILE", action=_UseCatalog, default=None,
+                        help=CATALOG_HELP)
