@@ -1,0 +1,101 @@
+"""``objects add`` / ``objects check`` and ``--catalog`` / ``HAPTIC_DRAKE_CATALOG`` on the
+verbs (issue 16), without physics where it can be helped."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import trimesh
+
+from haptic_drake import catalog
+from haptic_drake.cli import main
+from haptic_drake.data import load
+
+SYNTHETIC = "tests.support.synthetic:synthetic_grasp"
+
+
+@pytest.fixture(autouse=True)
+def _no_user_catalogue(monkeypatch):
+    monkeypatch.delenv(catalog.CATALOG_ENV, raising=False)
+    monkeypatch.delenv("HAPTIC_DRAKE_CACHE", raising=False)
+    catalog.forget_catalogs()
+    yield
+    catalog.use_catalog(None)
+    catalog.forget_catalogs()
+
+
+def _brick(tmp_path: Path) -> Path:
+    mesh = tmp_path / "meshes" / "brick.ply"
+    mesh.parent.mkdir(exist_ok=True)
+    box = trimesh.creation.box(extents=(0.06, 0.05, 0.04))
+    box.apply_translation((0.3, 0.2, 0.1))  # off-centre, off the table
+    box.export(str(mesh))
+    return mesh
+
+
+def _add(cat: Path, mesh: Path, oid: str = "my_brick", *extra: str) -> int:
+    return main(["objects", "add", str(cat), "--mesh", str(mesh), "--id", oid,
+                 "--mass", "0.1", *extra])
+
+
+@pytest.mark.parametrize("verb", [["objects", "add"], ["objects", "check"], ["objects"]])
+def test_objects_verbs_have_help(verb, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([*verb, "--help"])
+    assert e.value.code == 0
+    assert "catalogue" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("verb", [["grasp"], ["collect"], ["identify"], ["reproduce"],
+                                  ["db", "info"], ["db", "export"]])
+def test_every_verb_that_names_objects_takes_a_catalogue(verb, capsys):
+    with pytest.raises(SystemExit):
+        main([*verb, "--help"])
+    assert "--catalog FILE" in capsys.readouterr().out
+
+
+def test_add_writes_a_relative_path_and_refuses_a_duplicate_id(tmp_path, capsys):
+    cat = tmp_path / "cat" / "objects.yaml"
+    cat.parent.mkdir()
+    mesh = _brick(tmp_path)
+    assert _add(cat, mesh, "my_brick", "--alias", "brick2", "--stance-rpy-deg", "0", "90", "0") == 0
+    out = capsys.readouterr().out
+    assert "added my_brick" in out and "60.0 x 50.0 x 40.0" not in out  # stood on its side
+    text = cat.read_text()
+    assert "mesh: ../meshes/brick.ply" in text and "stance_rpy_deg: [0.0, 90.0, 0.0]" in text
+    assert _add(cat, mesh, "MY_BRICK") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "already has an object 'MY_BRICK'" in err
+    assert cat.read_text() == text  # unchanged
+    assert _add(cat, tmp_path / "nothing.obj", "other") == 2
+    assert "nothing.obj does not exist" in capsys.readouterr().err
+    assert cat.read_text() == text
+    assert _add(cat, mesh, "mug") == 2  # a built-in name
+    assert "already a built-in object" in capsys.readouterr().err
+
+
+def test_catalogue_by_option_or_environment_in_collect_and_db_info(tmp_path, monkeypatch, capsys):
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, _brick(tmp_path)) == 0
+    out = tmp_path / "brick.npz"
+    assert main(["collect", "--catalog", str(cat), "--objects", "my_brick,mug", "--poses",
+                 "ring:4", "--out", str(out), "--grasp-fn", SYNTHETIC, "--no-progress"]) == 0
+    assert load(out).objects == ("my_brick", "025_mug")
+    assert "ycb/my_brick/my_brick.sdf" in load(out).model_hashes
+    capsys.readouterr()
+    catalog.use_catalog(None)
+    assert main(["db", "info", "--strict", str(out)]) == 1  # without it: not installed
+    assert "my_brick" in capsys.readouterr().err
+    monkeypatch.setenv(catalog.CATALOG_ENV, str(cat))
+    assert main(["db", "info", "--strict", str(out)]) == 0
+    assert "match the installed models" in capsys.readouterr().out
+
+
+def test_a_bad_catalogue_is_one_line_before_anything_runs(tmp_path, capsys):
+    assert main(["grasp", "--catalog", str(tmp_path / "missing.yaml"), "--object", "x"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("haptic-drake: error: catalogue file") and "no such file" in err
+    assert err.count("\n") == 1
+    # Built-in objects never read the user catalogue: a broken one does not stop them.
+    assert catalog.resolve_object("mug").ycb_id == "025_mug"
