@@ -271,8 +271,8 @@ def cache_dir(catalog_path: Path) -> Path:
 
 def default_approach(size: "tuple[float, float, float]") -> ApproachConfig:
     """A top approach for an object nobody tuned: the palm surface 45 mm above its top, at
-    least 125 mm up (the built-in objects' tuned heights follow this within 10 mm but for
-    the flattest: docs/grasp_tuning.md), spread 0."""
+    least 125 mm up (the built-in twenty's tuned heights all follow this within 10 mm:
+    config._default_approaches), spread 0."""
     return ApproachConfig(height=round(max(0.125, size[2] + 0.045), 4))
 
 
