@@ -43,7 +43,11 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     from haptic_drake.cli.catalog_option import add_catalog_option  # issue 16
     add_catalog_option(p)
-    p.add_argument("--object", required=True, help="the object in the hand (YCB id or alias)")
+    p.add_argument("--contacts", metavar="FILE", default=None,
+                   help="identify measured contacts from a real hand instead: a CSV in the "
+                   "`db export` layout, or JSON lines ('-': standard input); --object is then "
+                   "optional (the object you expect). docs/objects.md")
+    p.add_argument("--object", required=False, help="the object in the hand (YCB id or alias)")
     p.add_argument("--method", default="PN", help=f"features: {', '.join(METHODS)} (default PN)")
     p.add_argument("--exploration", default="passive",
                    help=f"next-grasp strategy: {', '.join(STRATEGIES)} (default passive)")
@@ -102,6 +106,10 @@ def run_identify(args: argparse.Namespace) -> int:
     from haptic_drake.seeds import validate_seed
 
     validate_seed(args.seed, "--seed")
+    if args.contacts is not None or args.object is None:  # issue 16: measured contacts
+        from haptic_drake.cli.contacts import run_identify_contacts
+
+        return run_identify_contacts(args)
     _check_physics_flags(args)
     if args.physics:
         return run_identify_physics(args)

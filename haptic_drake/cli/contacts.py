@@ -1,0 +1,68 @@
+"""``identify --contacts FILE``: recognise measured contacts from a real hand (issue 16).
+
+The contacts are read (:mod:`haptic_drake.data.measured`), played grasp by grasp into the
+same :class:`~haptic_drake.recognition.classifier.PPFClassifier` the other loops use, and
+the belief after each grasp and the decision are printed. The hand is not commanded (the
+grasps are what the file holds), so there is no exploration strategy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from haptic_drake.errors import UsageError
+
+
+def run_identify_contacts(args: argparse.Namespace) -> int:
+    from haptic_drake.catalog import resolve_object
+    from haptic_drake.data import load
+    from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.measured import identify_measured, read_contacts
+    from haptic_drake.diagrams import load_recognition_config
+    from haptic_drake.recognition.config import validate_threshold
+    from haptic_drake.recognition.recognizer import Recognizer
+
+    if args.contacts is None:
+        raise UsageError("--object is required (or --contacts FILE: measured contacts)")
+    for flag, value in (("--physics", args.physics), ("--replay", args.replay),
+                        ("--between", args.between), ("--meshcat", args.meshcat),
+                        ("--render", args.render)):
+        if value:
+            raise UsageError(f"--contacts and {flag} exclude each other")
+    if args.exploration != "passive":
+        raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
+    expected = resolve_object(args.object).ycb_id if args.object else None
+    config = load_recognition_config(args.config, args.method, args.likelihood)
+    threshold = config.threshold if args.threshold is None else args.threshold
+    validate_threshold(threshold)
+    grasps = read_contacts(args.contacts)
+    budget = len(grasps) if args.budget is None else args.budget
+    if budget < 1:
+        raise UsageError(f"--budget must be >= 1 grasp, got {budget}")
+    train_paths = list(args.train or train_paths_for([args.object] if args.object else None))
+    recognizer = Recognizer.train([load(p, check=False) for p in train_paths], config, seed=0)
+    result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
+    decided = result.decided_object
+    if args.json:
+        print(json.dumps({
+            "contacts": str(args.contacts), "objects": list(result.objects),
+            "method": config.features.method, "likelihood": config.likelihood.name,
+            "threshold": threshold, "seed": args.seed, "grasps": result.grasps,
+            "beliefs": result.beliefs, "grasp_labels": result.labels,
+            "decision": decided, "decided": decided is not None, "expected": expected,
+            "correct": None if expected is None else decided == expected,
+            "train": [str(p) for p in train_paths],
+        }, indent=2))
+    else:
+        short = [o.split("_", 1)[-1][:10] for o in result.objects]
+        print(f"{'grasp':>5} {'from':>16}  " + " ".join(f"{s:>10}" for s in short))
+        for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
+            print(f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief))
+        if decided is not None:
+            verdict = "" if expected is None else ("; correct" if decided == expected
+                                                   else f"; WRONG, expected {expected}")
+            print(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
+        else:
+            print(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")
+    return 0 if decided is not None else 1
