@@ -36,15 +36,14 @@ PRIMITIVE = "005_tomato_soup_can"
 
 
 def cylinder_mesh(radius: float, height: float, faces: int) -> trimesh.Trimesh:
-    """A closed cylinder with about ``faces`` triangles (side rings x sections)."""
-    sections = max(16, int(round(np.sqrt(faces / 2.0))))
+    """A closed cylinder with about ``faces`` triangles: ``4 s`` of ``s`` sections,
+    subdivided twice (x16), as evenly spread as a scan's."""
+    sections = max(8, int(round(faces / 64)))
     mesh = trimesh.creation.cylinder(radius=radius, height=height, sections=sections)
-    while len(mesh.faces) < faces:
-        mesh = mesh.subdivide()
-    return mesh
+    return mesh.subdivide().subdivide()
 
 
-def make_catalogue(folder: Path, faces: int) -> tuple[Path, int]:
+def make_catalogue(folder: Path, faces: int, resolution: float | None) -> tuple[Path, int]:
     info = catalog.resolve_object(PRIMITIVE)
     radius, height = info.size[0] / 2, info.size[2]
     mesh = cylinder_mesh(radius, height, faces)
@@ -53,7 +52,7 @@ def make_catalogue(folder: Path, faces: int) -> tuple[Path, int]:
     soup.export(str(folder / "can.stl"))
     approach = GraspConfig().scene.approaches[PRIMITIVE]
     entry = CatalogObject(id="mesh_soup_can", mesh="can.stl", units="mm", mass=info.mass,
-                          approach=approach)
+                          approach=approach, contact_resolution=resolution)
     path = folder / "bench.yaml"
     write_catalog(path, ObjectCatalog(objects=[entry]))
     return path, len(mesh.faces)
@@ -76,18 +75,24 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--faces", type=int, default=16000, help="triangles of the mesh (default 16000)")
     parser.add_argument("--yaws", type=int, default=8, help="hand yaws over 360 deg (default 8)")
+    parser.add_argument("--contact-resolution", type=float, default=None,
+                        help="the entry's contact_resolution (m; default: unset, 0: the full mesh)")
     args = parser.parse_args()
     yaws = [360.0 * k / args.yaws for k in range(args.yaws)]
     with tempfile.TemporaryDirectory() as tmp:
-        path, faces = make_catalogue(Path(tmp), args.faces)
+        path, faces = make_catalogue(Path(tmp), args.faces, args.contact_resolution)
         catalog.use_catalog(path)
         start = time.perf_counter()
-        catalog.resolve_object("mesh_soup_can")  # builds the model
+        mesh_info = catalog.resolve_object("mesh_soup_can")  # builds the model
         model_s = time.perf_counter() - start
+        from haptic_drake.assets.user_models import mesh_facts
+
+        collision = mesh_facts(mesh_info)["collision_faces"]
         prim_t, prim_o, _ = run(PRIMITIVE, yaws)
         mesh_t, mesh_o, _ = run("mesh_soup_can", yaws)
         catalog.use_catalog(None)
-    print(f"{platform.processor() or platform.machine()}, {faces} faces, model built in {model_s:.2f} s\n")
+    print(f"{platform.processor() or platform.machine()}, {faces} faces ({collision} for contact), "
+          f"model built in {model_s:.2f} s\n")
     print("| yaw (deg) | primitive s | mesh s | ratio | three fingers (prim / mesh) | contact shift, max (mm) |")
     print("|---|---|---|---|---|---|")
     for i, yaw in enumerate(yaws):

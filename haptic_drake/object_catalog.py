@@ -80,6 +80,11 @@ class CatalogObject:
     """Hunt-Crossley dissipation (s/m); unset: the built-in objects' (2 rigid, 5 compliant)."""
     friction: Optional[float] = None
     """Coulomb friction (static = dynamic); unset: the built-in objects' 0.8."""
+    contact_resolution: Optional[float] = None
+    """Vertex spacing (m) the collision mesh is simplified to (vertex clustering; the
+    visual keeps every triangle): a dense scan makes every grasp slower (many small
+    contact polygons; benchmarks/README.md). Unset: 4 mm for a mesh of more than
+    4000 triangles, else the mesh as it is; 0: never simplified."""
     stance_rpy_deg: Optional[list[float]] = None
     """How the object stands: roll, pitch, yaw (deg, fixed axes x then y then z) applied
     to the mesh; unset: as given. Then the frame is moved so that the centre of the
@@ -159,7 +164,7 @@ def check_entry(obj: CatalogObject, catalog_path: Path) -> None:
         raise CatalogError(f"{where}: a compliant object needs hydroelastic_modulus > 0 (Pa)")
     if obj.contact == "rigid" and modulus is not None:
         raise CatalogError(f"{where}: hydroelastic_modulus is for a compliant object (contact: compliant)")
-    for name in ("dissipation", "friction"):
+    for name in ("dissipation", "friction", "contact_resolution"):
         value = getattr(obj, name)
         if value is not None and not value >= 0:
             raise CatalogError(f"{where}: {name} must be >= 0, got {value:g}")

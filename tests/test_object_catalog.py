@@ -195,3 +195,27 @@ def test_a_model_taken_as_it_is(tmp_path):
     assert info.body == "025_mug" and info.model_file == str(tmp_path / "my_mug.sdf")
     assert user_model_hashes() == {"ycb/my_mug/my_mug.sdf": provenance.hashlib.sha256(
         (tmp_path / "my_mug.sdf").read_bytes()).hexdigest()}
+
+
+def test_a_dense_scan_gets_a_simplified_collision_mesh_and_keeps_its_visual(tmp_path):
+    dense = trimesh.creation.cylinder(radius=0.033, height=0.1, sections=250).subdivide().subdivide()
+    dense.export(str(tmp_path / "dense.obj"))
+    entries = [CatalogObject(id="dense", mesh="dense.obj", mass=0.3),
+               CatalogObject(id="dense_full", mesh="dense.obj", mass=0.3, contact_resolution=0.0)]
+    path = tmp_path / "c.yaml"
+    write_catalog(path, ObjectCatalog(objects=entries))
+    catalog.use_catalog(path)
+    simplified, full = catalog.resolve_object("dense"), catalog.resolve_object("dense_full")
+    facts = mesh_facts(simplified)
+    assert facts["faces"] == 16000 and 400 < facts["collision_faces"] < 2000
+    assert mesh_facts(full)["collision_faces"] == 16000
+    assert sorted(k.split("/")[-1] for k in user_model_hashes() if "/dense/" in k) == [
+        "dense.obj", "dense.sdf", "dense_collision.obj"]
+    plant, scene_graph, instance = _plant_with(simplified.model_url)
+    inspector = scene_graph.model_inspector()
+    (gid,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("dense", instance))
+    assert str(inspector.GetShape(gid).source().path()).endswith("dense_collision.obj")
+    collision = trimesh.load(str(tmp_path / "c_models" / "dense" / "dense_collision.obj"), force="mesh")
+    radial = np.hypot(collision.vertices[:, 0], collision.vertices[:, 1])
+    side = (collision.vertices[:, 2] > 1e-3) & (collision.vertices[:, 2] < 0.099)
+    np.testing.assert_allclose(radial[side], 0.033, atol=1e-5)  # its vertices are the scan's

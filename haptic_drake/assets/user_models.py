@@ -36,13 +36,46 @@ from haptic_drake.errors import OutputPathError
 from haptic_drake.fileio import atomic_write_text
 from haptic_drake.object_catalog import UNITS, CatalogObject, MeshFileError, check_inertia
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 """Bumped when what this module writes changes, so that caches are rebuilt."""
 
 MAX_SIZE = 2.0
 """A mesh larger than this (m) is taken for one in the wrong units."""
 MIN_SIZE = 0.005
 """A mesh smaller than this (m) is taken for one in the wrong units."""
+DENSE_FACES = 4000
+"""A mesh with more triangles is simplified for contact unless its entry says otherwise."""
+DEFAULT_CONTACT_RESOLUTION = 0.004
+"""Vertex spacing (m) of a dense mesh's collision mesh: about the built-in rigid objects'
+hydroelastic resolution hints (3-6 mm); on a 33 mm radius it stands off the surface by
+at most r (1 - cos(s / 2r)), 0.06 mm."""
+
+
+def cluster_vertices(mesh: trimesh.Trimesh, spacing: float) -> trimesh.Trimesh:
+    """Simplify a mesh by vertex clustering on a ``spacing`` grid: each cell's vertices
+    become the one nearest their mean (so every vertex stays on the surface), collapsed
+    and repeated triangles are dropped. Deterministic (its hash is stable). Thin walls
+    under ``spacing`` collapse: give such an object ``contact_resolution: 0``."""
+    v, f = mesh.vertices, mesh.faces
+    cell = np.floor((v - v.min(axis=0)) / spacing).astype(np.int64)
+    _, inverse = np.unique(cell, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    n = int(inverse.max()) + 1
+    mean = np.zeros((n, 3))
+    np.add.at(mean, inverse, v)
+    mean /= np.bincount(inverse, minlength=n)[:, None]
+    distance = np.linalg.norm(v - mean[inverse], axis=1)
+    order = np.lexsort((np.arange(len(v)), distance, inverse))
+    first = order[np.r_[True, inverse[order][1:] != inverse[order][:-1]]]
+    vertices = np.empty((n, 3))
+    vertices[inverse[first]] = v[first]
+    faces = inverse[f]
+    keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    faces = faces[keep]
+    _, unique = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    out = trimesh.Trimesh(vertices, faces[np.sort(unique)], process=False)
+    out.remove_unreferenced_vertices()
+    return out
 
 
 def load_mesh(path: Path, units: str) -> tuple[trimesh.Trimesh, list[str]]:
@@ -147,10 +180,11 @@ def obj_text(mesh: trimesh.Trimesh, name: str, source: str) -> str:
 
 
 def sdf_text(oid: str, obj_name: str, inertial: Inertial, contact: ContactProperties,
-             note: str) -> str:
+             note: str, collision_name: str | None = None) -> str:
     """The SDF: one link named by the id, the mesh as visual and as collision geometry
     (a compliant object's collision is the mesh's convex hull, ``drake:declare_convex``)."""
     convex = "<drake:declare_convex/>" if contact.compliant else ""
+    collision_name = collision_name or obj_name
     return (
         '<?xml version="1.0"?>\n'
         f"<!-- {oid}: {note}\n"
@@ -166,7 +200,7 @@ def sdf_text(oid: str, obj_name: str, inertial: Inertial, contact: ContactProper
         "        <material><diffuse>0.6 0.6 0.65 1</diffuse></material>\n"
         "      </visual>\n"
         '      <collision name="collision">\n'
-        f"        <geometry><mesh><uri>{obj_name}</uri>{convex}</mesh></geometry>\n"
+        f"        <geometry><mesh><uri>{collision_name}</uri>{convex}</mesh></geometry>\n"
         + proximity_xml(contact, "        ")
         + "      </collision>\n"
         "    </link>\n"
@@ -215,13 +249,31 @@ def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> d
     contact = contact_of(entry)
     obj_name, sdf_name = f"{entry.id}.obj", f"{entry.id}.sdf"
     size = [float(fixed(v)) for v in mesh.extents]
+    spacing = entry.contact_resolution
+    if spacing is None:
+        spacing = DEFAULT_CONTACT_RESOLUTION if len(mesh.faces) > DENSE_FACES else 0.0
+    collision_name, collision_faces = None, len(mesh.faces)
+    if spacing > 0:
+        collision = cluster_vertices(mesh, spacing)
+        if len(collision.faces) < 4:
+            raise MeshFileError(f"mesh file {source}: contact_resolution {spacing:g} m leaves "
+                                "no surface; give a smaller one")
+        collision_name, collision_faces = f"{entry.id}_collision.obj", len(collision.faces)
+        _write(folder / collision_name, obj_text(collision, entry.id + " (collision)", source.name))
     note = (f"from {source.name} ({entry.units}), {entry.contact}"
             + (" (collision: the mesh's convex hull)" if contact.compliant else "")
+            + (f"; collision mesh simplified to {1000 * spacing:g} mm ({collision_faces} "
+               "triangles)" if collision_name else "")
             + f"; inertia: {inertia_source}.")
     _write(folder / obj_name, obj_text(mesh, entry.id, source.name))
-    _write(folder / sdf_name, sdf_text(entry.id, obj_name, inertial, contact, note))
+    _write(folder / sdf_name, sdf_text(entry.id, obj_name, inertial, contact, note, collision_name))
+    files = [sdf_name, obj_name] + ([collision_name] if collision_name else [])
+    stale = folder / f"{entry.id}_collision.obj"
+    if collision_name is None and stale.exists():
+        stale.unlink()  # an earlier build's: no longer part of the model (nor of its hash)
     facts = {
-        "inputs": key, "files": [sdf_name, obj_name], "sdf": sdf_name, "size": size,
+        "collision_faces": collision_faces, "contact_resolution_m": spacing,
+        "inputs": key, "files": files, "sdf": sdf_name, "size": size,
         "source": str(source), "watertight": bool(mesh.is_watertight),
         "inertia_source": inertia_source, "volume_m3": volume,
         "offset_m": offset, "repairs": repairs, "faces": len(mesh.faces),

@@ -1,9 +1,10 @@
-"""The ``objects`` verbs: add a user's mesh or model to a catalogue file, and check it.
+"""The ``objects`` verbs: add a user's mesh or model to a catalogue file, check it, tune it.
 
 ``objects add`` writes an entry (the file atomically, a duplicate id refused) after its
 model was built; ``objects check`` builds every model, checks mass and inertia, lets each
 object settle on the table and grasps it at a few yaws with its approach (the entry's, or
-one derived from its size), printing the three-finger rate. The catalogue format:
+one derived from its size), printing the three-finger rate; ``objects tune`` searches an
+approach with three fingers at every yaw and writes it into the entry. The catalogue format:
 ``docs/objects.md``.
 
 Exit codes: 0 done (``check``: every object passed); 1 ``check``: an object failed a
@@ -50,14 +51,14 @@ MAX_SETTLE_TILT_DEG = 5.0
 
 
 def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``objects add`` and ``objects check``."""
+    """Register ``objects add``, ``objects check`` and ``objects tune``."""
     p = subparsers.add_parser(
         "objects", help="add your own meshes or models to a catalogue file, and check them",
         description="Your own objects beside the built-in twenty: a catalogue file "
         "(docs/objects.md) that every verb takes with --catalog FILE (or "
         "$HAPTIC_DRAKE_CATALOG).",
     )
-    verbs = p.add_subparsers(dest="objects_command", metavar="{add,check}", required=True)
+    verbs = p.add_subparsers(dest="objects_command", metavar="{add,check,tune}", required=True)
     add = verbs.add_parser(
         "add", help="add a mesh (OBJ, STL, PLY, glTF) or an SDFormat/URDF model to a catalogue",
         description="Add one object to a catalogue file (created if missing): its model is "
@@ -108,7 +109,100 @@ def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
                        help="write each object's measured three-finger rate into the catalogue")
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.set_defaults(func=run_objects_check)
+    tune = verbs.add_parser(
+        "tune", help="search an approach with three fingers at every yaw; write it into the catalogue",
+        description="Search top approaches (palm height above the object's top, F1/F2 "
+        "spread) over hand yaws for three-finger grasps, and write the best one and the "
+        "three-finger rate it measured into the catalogue entry (atomically).",
+        epilog=_TUNE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    tune.add_argument("catalog", type=Path, help="catalogue file (YAML)")
+    tune.add_argument("--objects", default=None,
+                      help="comma list of the catalogue's objects to tune (default: all)")
+    tune.add_argument("--yaws", type=int, default=8,
+                      help="hand yaws per candidate, evenly over 360 deg (default 8)")
+    tune.add_argument("--above", default=None, metavar="M,M,...",
+                      help="palm-surface heights above the object's top to try, m "
+                      "(default 0.045,0.03,0.06,0.08)")
+    tune.add_argument("--spreads", default=None, metavar="DEG,DEG,...",
+                      help="F1/F2 spreads to try, deg (default 0,30)")
+    tune.add_argument("--palm-offsets", default=None, metavar="M,M,...",
+                      help="palm offsets toward F3 to try, m (default 0)")
+    tune.add_argument("--dry-run", action="store_true", help="print, do not write the catalogue")
+    tune.set_defaults(func=run_objects_tune)
     return p
+
+
+_TUNE_EPILOG = """\
+Candidates are tried in order (the size-derived default first; heights below 125 mm are
+raised to it) and the search stops at the first with three fingers at every yaw; else the
+best rate wins. Each candidate costs --yaws grasps (about 1 s each).
+
+exit status: 0 an approach with three fingers at every yaw was written; 1 the best found
+was written but misses a finger at some yaw; 2 bad input.
+"""
+
+
+def _floats(text: str | None, flag: str) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UsageError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise UsageError(f"{flag}: give at least one value")
+    return values
+
+
+def _selected(args: argparse.Namespace) -> list[Any]:
+    """The catalogue's objects (its models built), or those ``--objects`` names."""
+    from haptic_drake.catalog import forget_catalogs, resolve_object, use_catalog, user_objects
+
+    forget_catalogs()
+    use_catalog(args.catalog)
+    objects = list(user_objects())  # reads the file and builds every model
+    if args.objects:
+        wanted = [resolve_object(n).ycb_id for n in args.objects.split(",") if n.strip()]
+        unknown = [w for w in wanted if w not in {o.ycb_id for o in objects}]
+        if unknown:
+            raise UsageError(f"--objects: {', '.join(unknown)} not in {args.catalog}")
+        objects = [o for o in objects if o.ycb_id in wanted]
+    return objects
+
+
+def run_objects_tune(args: argparse.Namespace) -> int:
+    from haptic_drake.object_catalog import read_catalog, write_catalog
+    from haptic_drake.sim.tuning import ABOVE_TOP, PALM_OFFSETS, SPREADS, candidates, tune_approach
+
+    if args.yaws < 1:
+        raise UsageError(f"--yaws must be >= 1, got {args.yaws}")
+    above = _floats(args.above, "--above") or list(ABOVE_TOP)
+    spreads = _floats(args.spreads, "--spreads") or list(SPREADS)
+    offsets = _floats(args.palm_offsets, "--palm-offsets") or list(PALM_OFFSETS)
+    yaws = [360.0 * k / args.yaws for k in range(args.yaws)]
+    results = {}
+    for info in _selected(args):
+        def progress(approach: Any, rate: float, oid: str = info.ycb_id) -> None:
+            print(f"{oid}: height {approach.height:g} m, spread {approach.spread_deg:g} deg, "
+                  f"palm offset {approach.palm_offset:g} m: three fingers at {rate:.0%}",
+                  flush=True)
+
+        result = tune_approach(info, yaws, approaches=candidates(info, above, spreads, offsets),
+                               progress=progress)
+        results[info.ycb_id] = result
+        a = result.approach
+        print(f"{info.ycb_id}: chose height {a.height:g} m, spread {a.spread_deg:g} deg "
+              f"({result.rate:.0%} of {args.yaws} yaws)")
+    if not args.dry_run and results:
+        catalog = read_catalog(args.catalog)
+        for entry in catalog.objects:
+            if entry.id in results:
+                entry.approach = results[entry.id].approach
+                entry.three_finger_rate = results[entry.id].rate
+        write_catalog(args.catalog, catalog)
+        print(f"wrote the approaches into {args.catalog}")
+    return 0 if all(r.rate == 1.0 for r in results.values()) else 1
 
 
 def _relative(path: Path, catalog: Path) -> str:
@@ -244,22 +338,13 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
 
 
 def run_objects_check(args: argparse.Namespace) -> int:
-    from haptic_drake.catalog import forget_catalogs, resolve_object, use_catalog, user_objects
     from haptic_drake.object_catalog import read_catalog, write_catalog
 
     if args.yaws < 0:
         raise UsageError(f"--yaws must be >= 0, got {args.yaws}")
     if not 0.0 <= args.min_rate <= 1.0:
         raise UsageError(f"--min-rate must be in [0, 1], got {args.min_rate:g}")
-    forget_catalogs()
-    use_catalog(args.catalog)
-    objects = list(user_objects())  # reads the file and builds every model
-    if args.objects:
-        wanted = [resolve_object(n).ycb_id for n in args.objects.split(",") if n.strip()]
-        unknown = [w for w in wanted if w not in {o.ycb_id for o in objects}]
-        if unknown:
-            raise UsageError(f"--objects: {', '.join(unknown)} not in {args.catalog}")
-        objects = [o for o in objects if o.ycb_id in wanted]
+    objects = _selected(args)
     report, failed = {}, False
     for info in objects:
         result: dict[str, Any] = {"model": check_model(info)}

@@ -39,7 +39,7 @@ def _add(cat: Path, mesh: Path, oid: str = "my_brick", *extra: str) -> int:
                  "--mass", "0.1", *extra])
 
 
-@pytest.mark.parametrize("verb", [["objects", "add"], ["objects", "check"], ["objects"]])
+@pytest.mark.parametrize("verb", [["objects", "add"], ["objects", "check"], ["objects", "tune"], ["objects"]])
 def test_objects_verbs_have_help(verb, capsys):
     with pytest.raises(SystemExit) as e:
         main([*verb, "--help"])
@@ -99,3 +99,24 @@ def test_a_bad_catalogue_is_one_line_before_anything_runs(tmp_path, capsys):
     assert err.count("\n") == 1
     # Built-in objects never read the user catalogue: a broken one does not stop them.
     assert catalog.resolve_object("mug").ycb_id == "025_mug"
+
+
+@pytest.mark.slow
+def test_tune_skips_an_approach_that_misses_and_writes_the_one_that_grasps(tmp_path, capsys):
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, _brick(tmp_path)) == 0  # 60 x 50 x 40 mm
+    capsys.readouterr()
+    # 120 mm above its top the fingers close short of it; 45 mm above, they hold it.
+    assert main(["objects", "tune", str(cat), "--yaws", "2", "--above", "0.12,0.045",
+                 "--spreads", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "height 0.16 m, spread 0 deg, palm offset 0 m: three fingers at 0%" in out
+    assert "chose height 0.125 m" in out
+    from haptic_drake.object_catalog import read_catalog
+
+    (entry,) = read_catalog(cat).objects
+    assert entry.approach.height == pytest.approx(0.125) and entry.three_finger_rate == 1.0
+    catalog.forget_catalogs()
+    from haptic_drake.config import GraspConfig
+
+    assert GraspConfig().scene.approaches["my_brick"].height == pytest.approx(0.125)
