@@ -219,3 +219,16 @@ def test_a_dense_scan_gets_a_simplified_collision_mesh_and_keeps_its_visual(tmp_
     radial = np.hypot(collision.vertices[:, 0], collision.vertices[:, 1])
     side = (collision.vertices[:, 2] > 1e-3) & (collision.vertices[:, 2] < 0.099)
     np.testing.assert_allclose(radial[side], 0.033, atol=1e-5)  # its vertices are the scan's
+
+
+def test_a_gltf_scene_is_joined_into_one_object(tmp_path):
+    body = trimesh.creation.box(extents=(0.05, 0.04, 0.03))
+    knob = trimesh.creation.box(extents=(0.01, 0.01, 0.01),
+                                transform=trimesh.transformations.translation_matrix([0, 0, 0.02]))
+    trimesh.Scene([body, knob]).export(str(tmp_path / "two.glb"))
+    path = tmp_path / "c.yaml"
+    write_catalog(path, ObjectCatalog(objects=[CatalogObject(id="knobbed", mesh="two.glb", mass=0.1)]))
+    catalog.use_catalog(path)
+    info = catalog.resolve_object("knobbed")
+    np.testing.assert_allclose(info.size, (0.05, 0.04, 0.04), atol=1e-6)
+    assert mesh_facts(info)["faces"] == 24
