@@ -88,6 +88,11 @@ class ObjectInfo:
     user's own model taken as it is). None: a built-in object, in the package."""
     body_name: str | None = None
     """The model's body that is the object (None: the body named by ``ycb_id``)."""
+    base_radius: float | None = None
+    """A generated model's: the radius of the largest circle about the origin inside the
+    convex hull of its lowest points (within 1 mm of z = 0), i.e. where it can stand; the
+    scene's feet go no further out (no feet if it is too small: a cone on its tip). None:
+    a flat bottom as wide as the footprint (the built-in objects)."""
 
     @property
     def model_url(self) -> str:

@@ -26,7 +26,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from haptic_drake.catalog import OBJECT_SETS, OBJECTS, ObjectInfo, UserCatalog
 from haptic_drake.config import ApproachConfig
-from haptic_drake.errors import HapticDrakeError
+from haptic_drake.errors import ConfigError, HapticDrakeError
 from haptic_drake.fileio import atomic_write_text
 
 CACHE_ENV = "HAPTIC_DRAKE_CACHE"
@@ -293,7 +293,11 @@ def catalog_objects(path: "str | Path") -> UserCatalog:
         info = build_object(entry, path, cache_dir(path))
         objects.append(info)
         approach = entry.approach if entry.approach is not None else default_approach(info.size)
-        approach.validate(info)
+        try:
+            approach.validate(info)
+        except ConfigError as err:
+            raise CatalogError(f"catalogue file {path}: object {entry.id}: approach: "
+                               f"{str(err).split(': ', 1)[-1]}") from None
         approaches[info.ycb_id] = approach
     ids = {o.alias.lower(): o.ycb_id for o in objects} | {o.ycb_id.lower(): o.ycb_id for o in objects}
     sets = {}

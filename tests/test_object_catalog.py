@@ -16,6 +16,7 @@ from pydrake.systems.framework import DiagramBuilder
 from haptic_drake import catalog
 from haptic_drake.assets.locate import models_dir
 from haptic_drake.assets.user_models import mesh_facts
+from haptic_drake.config import ApproachConfig
 from haptic_drake.data import provenance
 from haptic_drake.object_catalog import (
     CatalogError,
@@ -151,6 +152,7 @@ def test_the_model_is_rebuilt_when_the_entry_changes(tmp_path):
     ({"mesh": "scans/can.txt"}, "must be one of .obj"),
     ({"id": "mug"}, "the name 'mug' is already a built-in object"),
     ({"stance_rpy_deg": [90.0]}, "stance_rpy_deg must be"),
+    ({"approach": ApproachConfig(height=0.05)}, "object 901_scan_can: approach: top approach height 0.05 m"),
 ])
 def test_each_bad_entry_gets_one_clear_line(tmp_path, change, message):
     path = _catalogue(tmp_path)

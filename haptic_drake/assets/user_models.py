@@ -36,7 +36,7 @@ from haptic_drake.errors import OutputPathError
 from haptic_drake.fileio import atomic_write_text
 from haptic_drake.object_catalog import UNITS, CatalogObject, MeshFileError, check_inertia
 
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 """Bumped when what this module writes changes, so that caches are rebuilt."""
 
 MAX_SIZE = 2.0
@@ -132,6 +132,26 @@ def stand(mesh: trimesh.Trimesh, rpy_deg: list[float] | None) -> tuple[trimesh.T
     offset = -np.array([(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, low[2]])
     mesh.apply_translation(offset)
     return mesh, [float(v) for v in offset]
+
+
+BASE_TOLERANCE = 0.001
+"""Vertices this close to the lowest point (m) are what the object stands on."""
+
+
+def base_radius(mesh: trimesh.Trimesh) -> float:
+    """Radius of the largest circle about the origin (x, y) inside the convex hull of the
+    lowest vertices: where the object can stand (0 on a point or an edge)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    low = mesh.vertices[mesh.vertices[:, 2] <= mesh.vertices[:, 2].min() + BASE_TOLERANCE][:, :2]
+    if len(low) < 3:
+        return 0.0
+    try:
+        hull = ConvexHull(low)
+    except QhullError:  # collinear: an edge
+        return 0.0
+    # Each facet: normal . p + offset <= 0 inside; the origin's distance is -offset.
+    return float(max(0.0, np.min(-hull.equations[:, 2])))
 
 
 def inertial_of(mesh: trimesh.Trimesh, entry: CatalogObject) -> tuple[Inertial, str, float]:
@@ -272,7 +292,7 @@ def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> d
     if collision_name is None and stale.exists():
         stale.unlink()  # an earlier build's: no longer part of the model (nor of its hash)
     facts = {
-        "collision_faces": collision_faces, "contact_resolution_m": spacing,
+        "base_radius_m": base_radius(mesh), "collision_faces": collision_faces, "contact_resolution_m": spacing,
         "inputs": key, "files": files, "sdf": sdf_name, "size": size,
         "source": str(source), "watertight": bool(mesh.is_watertight),
         "inertia_source": inertia_source, "volume_m3": volume,
@@ -291,7 +311,8 @@ def build_object(entry: CatalogObject, catalog_path: Path, cache: Path) -> Objec
                           model_file=str(model), body_name=entry.body or None)
     facts = build_mesh_model(entry, catalog_path, cache)
     return ObjectInfo(entry.id, alias, float(entry.mass), tuple(facts["size"]),
-                      model_file=str(cache / entry.id / facts["sdf"]))
+                      model_file=str(cache / entry.id / facts["sdf"]),
+                      base_radius=float(facts["base_radius_m"]))
 
 
 def mesh_facts(info: ObjectInfo) -> dict[str, Any] | None:

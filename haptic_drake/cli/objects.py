@@ -36,18 +36,20 @@ it, or $HAPTIC_DRAKE_CACHE).
 _CHECK_EPILOG = """\
 For every object (or those named with --objects): the model builds and loads in Drake;
 mass and inertia are physical (and the inertia's radius of gyration fits the object's
-size); the object stands on the table after a short settle (moves under 2 mm, tilts under
-5 deg); and grasps at --yaws hand yaws with its approach put all three fingers on it
-(the three-finger rate; below --min-rate fails). --record writes the rate it measured
-into the catalogue file.
+size); the object stands on the table (started 3 deg tipped, it rights itself within
+1.5 deg and moves under 5 mm in a 0.5 s settle); and grasps at --yaws hand yaws with its
+approach put all three fingers on it (the three-finger rate; below --min-rate fails).
+--record writes the rate it measured into the catalogue file.
 
 exit status: 0 every object passed; 1 an object failed a check; 2 bad input.
 """
 
-SETTLE_TIME = 0.3
+SETTLE_TIME = 0.5
 """Simulated seconds the object stands on the table alone (s)."""
-MAX_SETTLE_MOVE = 0.002
-MAX_SETTLE_TILT_DEG = 5.0
+START_TILT_DEG = 3.0
+"""It starts this tipped (about x, resting on its lower edge): standing, it rights itself."""
+MAX_SETTLE_MOVE = 0.005
+MAX_SETTLE_TILT_DEG = 1.5
 
 
 def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -290,29 +292,36 @@ def check_model(info: Any) -> dict[str, Any]:
 
 def settle(object_id: str) -> dict[str, Any]:
     """Let the object stand on the table alone (hand held still above it) for
-    :data:`SETTLE_TIME`; how far it moved and tilted."""
+    :data:`SETTLE_TIME`, from :data:`START_TILT_DEG` tipped: how far it moved and how
+    tilted it ends (an object that stands rights itself; one on a point falls over)."""
     import numpy as np
+    from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
+    from haptic_drake.catalog import resolve_object
     from haptic_drake.config import GraspConfig
-    from haptic_drake.sim.scene import add_grasp_scene, object_pose
+    from haptic_drake.sim.scene import add_grasp_scene
 
     builder = DiagramBuilder()
     scene = add_grasp_scene(builder, object_id, GraspConfig().scene)
     simulator = Simulator(builder.Build())
     context = scene.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    scene.plant.SetFreeBodyPose(context, scene.object_body, object_pose())
+    tilt0 = np.radians(START_TILT_DEG)
+    half_width = resolve_object(object_id).size[1] / 2
+    start = RigidTransform(RollPitchYaw(tilt0, 0.0, 0.0), [0.0, 0.0, half_width * np.sin(tilt0) + 1e-4])
+    scene.plant.SetFreeBodyPose(context, scene.object_body, start)
     try:
         simulator.AdvanceTo(SETTLE_TIME)
     except RuntimeError as err:
         return {"ok": False, "problem": f"the settle failed: {' '.join(str(err).split())[:200]}"}
     X = scene.plant.EvalBodyPoseInWorld(context, scene.object_body)
-    moved = float(np.linalg.norm(X.translation()))
+    moved = float(np.linalg.norm(X.translation()[:2]))
     tilt = float(np.degrees(np.arccos(np.clip(X.rotation().matrix()[2, 2], -1.0, 1.0))))
     ok = moved < MAX_SETTLE_MOVE and tilt < MAX_SETTLE_TILT_DEG
-    problem = None if ok else (f"it does not stand: moved {1000 * moved:.1f} mm, tilted "
-                               f"{tilt:.1f} deg in {SETTLE_TIME:g} s (give it a stance)")
+    problem = None if ok else (f"it does not stand: tipped {START_TILT_DEG:g} deg, it ended "
+                               f"{tilt:.1f} deg tilted, moved {1000 * moved:.1f} mm in "
+                               f"{SETTLE_TIME:g} s (give it a stance)")
     return {"moved_mm": 1000 * moved, "tilt_deg": tilt, "ok": ok, "problem": problem}
 
 

@@ -194,6 +194,20 @@ def _add_object_feet(
     return True
 
 
+def _footprint(info: ObjectInfo) -> tuple[float, float]:
+    """Where feet may go: the footprint, or a user object's base (its ``base_radius``)."""
+    if info.base_radius is None:
+        return info.size[0], info.size[1]
+    return 2 * info.base_radius, 2 * info.base_radius
+
+
+def _has_base(info: ObjectInfo, feet: FeetConfig) -> bool:
+    """Whether feet fit under the object's base, a foot's width in from its edge (feet
+    outside what it stands on would hold up an object that falls over: a cone on its tip
+    then rests on its own geometry)."""
+    return feet_radius(feet, _footprint(info)) >= feet.size
+
+
 def _stand_on_feet(scene_graph: SceneGraph, plant: MultibodyPlant, body: Body, table: GeometryId) -> None:
     inspector = scene_graph.model_inspector()
     own = [g for g in plant.GetCollisionGeometriesForBody(body)
@@ -285,8 +299,8 @@ def add_grasp_scene(
                            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
         _replace_resolution_hint(plant, scene_graph, hand_geometries, config.hand_resolution_hint)
     on_feet = False
-    if config.table.object_feet is not None:
-        on_feet = _add_object_feet(plant, scene_graph, object_body, config, info.size[:2])
+    if config.table.object_feet is not None and _has_base(info, config.table.object_feet):
+        on_feet = _add_object_feet(plant, scene_graph, object_body, config, _footprint(info))
     wrist, carriage, yaw, slide = _add_wrist(plant, config, approach)
     palm = plant.GetBodyByName(barrett.PALM, hand)
     plant.WeldFrames(carriage.body_frame(), palm.body_frame(), palm_pose_at_start(approach))

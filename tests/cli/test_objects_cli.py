@@ -120,3 +120,19 @@ def test_tune_skips_an_approach_that_misses_and_writes_the_one_that_grasps(tmp_p
     from haptic_drake.config import GraspConfig
 
     assert GraspConfig().scene.approaches["my_brick"].height == pytest.approx(0.125)
+
+
+def test_check_finds_an_object_that_does_not_stand(tmp_path, capsys):
+    cone = tmp_path / "cone.stl"
+    trimesh.creation.cone(radius=0.03, height=0.07, sections=32).export(str(cone))
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, cone, "tip_cone", "--stance-rpy-deg", "180", "0", "0") == 0  # on its tip
+    capsys.readouterr()
+    from haptic_drake.assets.user_models import mesh_facts
+
+    catalog.use_catalog(cat)
+    assert mesh_facts(catalog.resolve_object("tip_cone"))["base_radius_m"] == 0.0  # no feet
+    assert main(["objects", "check", str(cat), "--yaws", "0"]) == 1
+    out = capsys.readouterr().out
+    assert "tip_cone (tip_cone): 60.0 x 60.0 x 70.0 mm, 0.1 kg: FAILED" in out
+    assert "it does not stand: tipped 3 deg" in out
