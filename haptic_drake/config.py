@@ -159,11 +159,12 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
     }
 
 
-def _catalog_approaches() -> Dict[str, ApproachConfig]:
-    """The active user catalogue's objects' approaches (haptic_drake.object_catalog)."""
+def _scene_approaches() -> Dict[str, ApproachConfig]:
+    """The built-in objects' approaches, and the active user catalogue's objects' (each
+    entry's own, or derived from its size: haptic_drake.object_catalog)."""
     from haptic_drake.object_catalog import user_approaches
 
-    return user_approaches()
+    return _default_approaches() | user_approaches()
 
 
 @dataclass
@@ -334,7 +335,7 @@ class SceneConfig:
     table: TableConfig = field(default_factory=TableConfig)
     wrist: WristConfig = field(default_factory=WristConfig)
     hand: HandConfig = field(default_factory=HandConfig)
-    approaches: Dict[str, ApproachConfig] = field(default_factory=lambda: _default_approaches() | _catalog_approaches())
+    approaches: Dict[str, ApproachConfig] = field(default_factory=_scene_approaches)
     hand_gravity: bool = False
     """The wrist stands for a gravity-compensated arm, so the hand feels no gravity."""
     object_resolution_hint: float | None = 0.01
