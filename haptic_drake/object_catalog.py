@@ -17,6 +17,7 @@ catalogue file, the object and the field, or the mesh file).
 import hashlib
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -306,15 +307,27 @@ def catalog_objects(path: "str | Path") -> UserCatalog:
     return UserCatalog(path=path, objects=tuple(objects), sets=sets, approaches=approaches)
 
 
+_REFERENCE = re.compile(r"<uri>\s*([^<\s]+)\s*</uri>|filename\s*=\s*[\"']([^\"']+)[\"']")
+
+
 def object_model_files(info: ObjectInfo) -> List[Path]:
-    """The files a user object's grasps depend on: its SDF and mesh (generated), or its
-    own model file (taken as it is)."""
+    """The files a user object's grasps depend on: its SDF and meshes (generated), or its
+    own model file and the files it names by a relative path (``<uri>``, URDF
+    ``filename=``; taken as it is)."""
     if info.model_file is None:
         return []
     model = Path(info.model_file)
     if model.suffix == ".sdf" and (model.parent / f"{info.ycb_id}.json").is_file():
         return sorted(p for p in model.parent.iterdir() if p.suffix in (".sdf", ".obj"))
-    return [model]
+    files = [model]
+    for match in _REFERENCE.finditer(model.read_text(encoding="utf-8", errors="replace")):
+        ref = match.group(1) or match.group(2)
+        if "://" in ref or Path(ref).is_absolute():
+            continue  # package:// and absolute files are not the catalogue's to hash
+        path = (model.parent / ref).resolve()
+        if path.is_file() and path not in files:
+            files.append(path)
+    return files
 
 
 def user_model_hashes() -> Dict[str, str]:
@@ -324,8 +337,11 @@ def user_model_hashes() -> Dict[str, str]:
 
     out = {}
     for info in user_objects():
-        for f in object_model_files(info):
-            out[f"ycb/{info.ycb_id}/{f.name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
+        files = object_model_files(info)
+        root = files[0].parent if files else None
+        for f in files:
+            name = Path(os.path.relpath(f, root)).as_posix()
+            out[f"ycb/{info.ycb_id}/{name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
     return out
 
 

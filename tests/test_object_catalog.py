@@ -195,8 +195,9 @@ def test_a_model_taken_as_it_is(tmp_path):
     catalog.use_catalog(path)
     info = catalog.resolve_object("my_mug")
     assert info.body == "025_mug" and info.model_file == str(tmp_path / "my_mug.sdf")
-    assert user_model_hashes() == {"ycb/my_mug/my_mug.sdf": provenance.hashlib.sha256(
-        (tmp_path / "my_mug.sdf").read_bytes()).hexdigest()}
+    assert user_model_hashes() == {  # the model, and the mesh it names
+        f"ycb/my_mug/{name}": provenance.hashlib.sha256((tmp_path / name).read_bytes()).hexdigest()
+        for name in ("my_mug.sdf", "my_mug.obj")}
 
 
 def test_a_dense_scan_gets_a_simplified_collision_mesh_and_keeps_its_visual(tmp_path):
