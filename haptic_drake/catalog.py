@@ -1,8 +1,13 @@
 """The catalogue of known objects: YCB ids, short aliases and their physical facts.
 
-This is the one source of the objects' sizes and masses: the model generator
-(:mod:`haptic_drake.assets.ycb`) builds every model to exactly these sizes. It also names
-the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five objects (the default
+The twenty built-in objects are the entries of the package's own catalogue file
+(``models/objects.yaml``, :data:`BUILTIN_CATALOG`), in the same format as a user's
+(:mod:`haptic_drake.object_catalog`, ``docs/objects.md``), read here on first use into
+:data:`OBJECTS`. That file is the one source of the objects' sizes and masses: the model
+generator (:mod:`haptic_drake.assets.ycb`) builds every model to exactly these sizes. A
+user catalogue (:func:`use_catalog`, ``--catalog``, ``HAPTIC_DRAKE_CATALOG``) adds its
+objects beside them, found by the same functions (:func:`resolve_object`, ...). The
+file also names the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five objects (the default
 everywhere, and all the committed databases hold), and ``ycb20``, the whole catalogue.
 
 Sources: the YCB Object and Model Set, B. Calli, A. Walsman, A. Singh, S. Srinivasa,
@@ -116,42 +121,48 @@ class ObjectInfo:
         return self.size[2]
 
 
-OBJECTS: tuple[ObjectInfo, ...] = (
-    # The paper's five, in the paper's order o1..o5 (the ``paper5`` set).
-    ObjectInfo("007_tuna_fish_can", "tuna_can", 0.171, (0.084, 0.084, 0.0335)),
-    ObjectInfo("025_mug", "mug", 0.118, (0.117, 0.093, 0.0813)),
-    ObjectInfo("024_bowl", "bowl", 0.147, (0.1628, 0.1628, 0.055)),
-    ObjectInfo("055_baseball", "baseball", 0.148, (0.0732, 0.0732, 0.0732)),
-    ObjectInfo("061_foam_brick", "foam_brick", 0.028, (0.05, 0.05, 0.075)),
-    # Balls (spheres).
-    ObjectInfo("058_golf_ball", "golf_ball", 0.046, (0.0426, 0.0426, 0.0426)),
-    ObjectInfo("057_racquetball", "racquetball", 0.041, (0.0558, 0.0558, 0.0558)),
-    ObjectInfo("056_tennis_ball", "tennis_ball", 0.058, (0.0668, 0.0668, 0.0668)),
-    ObjectInfo("054_softball", "softball", 0.191, (0.0954, 0.0954, 0.0954)),
-    ObjectInfo("017_orange", "orange", 0.047, (0.0725, 0.0725, 0.0725)),
-    # Cans (cylinders; the potted meat can is a rectangular can, a box).
-    ObjectInfo("005_tomato_soup_can", "tomato_soup_can", 0.349, (0.066, 0.066, 0.101)),
-    ObjectInfo("002_master_chef_can", "master_chef_can", 0.414, (0.102, 0.102, 0.139)),
-    ObjectInfo("010_potted_meat_can", "potted_meat_can", 0.370, (0.0966, 0.0526, 0.0785)),
-    # Boxes.
-    ObjectInfo("009_gelatin_box", "gelatin_box", 0.097, (0.085, 0.073, 0.028)),
-    ObjectInfo("008_pudding_box", "pudding_box", 0.187, (0.110, 0.089, 0.035)),
-    ObjectInfo("004_sugar_box", "sugar_box", 0.514, (0.175, 0.089, 0.038)),
-    ObjectInfo("077_rubiks_cube", "rubiks_cube", 0.094, (0.058, 0.058, 0.058)),
-    ObjectInfo("036_wood_block", "wood_block", 0.729, (0.085, 0.085, 0.200)),
-    # Stacking cups (open cups of revolution): the smallest and the largest.
-    ObjectInfo("065-a_cups", "cup_a", 0.013, (0.0573, 0.0573, 0.0615)),
-    ObjectInfo("065-j_cups", "cup_j", 0.038, (0.1027, 0.1027, 0.0755)),
-)
-"""Every catalogued object: the paper's five first (o1..o5, the paper's order), then the
-fifteen more of ``ycb20``."""
+BUILTIN_CATALOG = "objects.yaml"
+"""The package's own catalogue file, in the models folder (``models/objects.yaml`` in a
+source checkout): the twenty built-in objects as entries of the user catalogue format
+(:mod:`haptic_drake.object_catalog`), each a model taken as it is, and the sets
+``paper5`` and ``ycb20``."""
 
-OBJECT_SETS: dict[str, tuple[str, ...]] = {
-    "paper5": tuple(o.ycb_id for o in OBJECTS[:5]),
-    "ycb20": tuple(o.ycb_id for o in OBJECTS),
-}
-"""Named object sets: set name -> YCB ids in order. ``paper5`` is the default everywhere
-(the committed databases hold exactly these); ``ycb20`` is the whole catalogue."""
+_builtin: dict[str, Any] = {}
+
+
+def _load_builtin() -> dict[str, Any]:
+    """Read the package's catalogue once (the models are not read: ``haptic-drake
+    models`` regenerates them from these sizes, so they may be missing)."""
+    if not _builtin:
+        from haptic_drake.object_catalog import read_builtin_catalog  # pydrake's YAML: lazy
+
+        objects, sets = read_builtin_catalog()
+        _builtin.update(objects=objects, sets=sets)
+    return _builtin
+
+
+def builtin_objects() -> tuple[ObjectInfo, ...]:
+    """The built-in twenty (:data:`OBJECTS`): the paper's five first (o1..o5, the paper's
+    order), then the fifteen more of ``ycb20``."""
+    return _load_builtin()["objects"]
+
+
+def builtin_sets() -> dict[str, tuple[str, ...]]:
+    """Named object sets (:data:`OBJECT_SETS`): set name -> YCB ids in order. ``paper5``
+    is the default everywhere (the committed databases hold exactly these); ``ycb20`` is
+    the whole built-in catalogue."""
+    return _load_builtin()["sets"]
+
+
+def __getattr__(name: str) -> Any:
+    """``OBJECTS`` and ``OBJECT_SETS``, read from the package's catalogue file on first
+    use (so that this module imports nothing heavy)."""
+    if name == "OBJECTS":
+        return builtin_objects()
+    if name == "OBJECT_SETS":
+        return builtin_sets()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 DEFAULT_OBJECT_SET = "paper5"
 """The set a verb uses when no objects are named."""
@@ -239,19 +250,19 @@ def user_objects() -> tuple[ObjectInfo, ...]:
 
 def all_objects() -> tuple[ObjectInfo, ...]:
     """The built-in twenty, then the active user catalogue's objects."""
-    return OBJECTS + user_objects()
+    return builtin_objects() + user_objects()
 
 
 def object_sets() -> dict[str, tuple[str, ...]]:
     """:data:`OBJECT_SETS`, plus the sets the active user catalogue names."""
     user = user_catalog()
-    return {**OBJECT_SETS, **(user.sets if user is not None else {})}
+    return {**builtin_sets(), **(user.sets if user is not None else {})}
 
 
 def known_names(include_user: bool = False) -> list[str]:
     """Every accepted object name: YCB ids and aliases (set names are not object names);
     the built-in objects' only unless ``include_user`` (reading the user catalogue)."""
-    objects = all_objects() if include_user else OBJECTS
+    objects = all_objects() if include_user else builtin_objects()
     return [n for o in objects for n in (o.ycb_id, o.alias)]
 
 
@@ -263,7 +274,7 @@ def _number(ycb_id: str) -> int | None:
 def resolve_object(name: str) -> ObjectInfo:
     """Find an object by YCB id (``025_mug``), alias (``mug``) or bare id number (``25``)."""
     key = name.strip().lower()
-    builtin = [o for o in OBJECTS if key in (o.ycb_id, o.alias)]
+    builtin = [o for o in builtin_objects() if key in (o.ycb_id, o.alias)]
     if builtin:  # never reads a user catalogue (its names cannot be these)
         return builtin[0]
     objects = all_objects()

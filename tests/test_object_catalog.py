@@ -235,3 +235,14 @@ def test_a_gltf_scene_is_joined_into_one_object(tmp_path):
     info = catalog.resolve_object("knobbed")
     np.testing.assert_allclose(info.size, (0.05, 0.04, 0.04), atol=1e-6)
     assert mesh_facts(info)["faces"] == 24
+
+
+def test_the_built_in_twenty_are_entries_of_the_packages_catalogue_file():
+    from pydrake.common.yaml import yaml_load_typed
+
+    parsed = yaml_load_typed(schema=ObjectCatalog, filename=str(models_dir() / "objects.yaml"))
+    assert [e.id for e in parsed.objects] == [o.ycb_id for o in catalog.OBJECTS]
+    for entry, info in zip(parsed.objects, catalog.OBJECTS):
+        assert (entry.alias, entry.mass, tuple(entry.size)) == (info.alias, info.mass, info.size)
+        assert info.model_url == f"package://haptic_drake/{entry.model}"  # taken as it is
+    assert {k: tuple(v) for k, v in parsed.sets.items()} == catalog.OBJECT_SETS
