@@ -246,3 +246,13 @@ def test_the_built_in_twenty_are_entries_of_the_packages_catalogue_file():
         assert (entry.alias, entry.mass, tuple(entry.size)) == (info.alias, info.mass, info.size)
         assert info.model_url == f"package://haptic_drake/{entry.model}"  # taken as it is
     assert {k: tuple(v) for k, v in parsed.sets.items()} == catalog.OBJECT_SETS
+
+
+def test_haptic_drake_cache_moves_the_generated_models(tmp_path, monkeypatch):
+    path = _catalogue(tmp_path)
+    monkeypatch.setenv("HAPTIC_DRAKE_CACHE", str(tmp_path / "cache"))
+    catalog.use_catalog(path)
+    model = Path(catalog.resolve_object("scan_can").model_file)
+    assert model.parent.parent.parent == tmp_path / "cache"
+    assert model.parent.parent.name.startswith("mine-")  # the catalogue's stem and path hash
+    assert not (tmp_path / "mine_models").exists()

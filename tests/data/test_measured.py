@@ -133,3 +133,18 @@ def test_an_invalid_finger_may_have_empty_cells_and_flags_that_do_not_apply_are_
     assert "exclude each other" in capsys.readouterr().err
     assert main(["identify"]) == 2
     assert "--object is required" in capsys.readouterr().err
+
+
+def test_json_lines_on_standard_input(tmp_path, capsys, monkeypatch):
+    import io
+
+    db = load(default_path(HELDOUT), check=False)
+    lines = [json.dumps({"fingers": db.outcome(i).contacts.to_json()}) for i in db.rows_of("025_mug")[:20]]
+    lines.insert(1, "")  # blank lines are skipped
+    monkeypatch.setattr("sys.stdin", io.StringIO("\n".join(lines) + "\n"))
+    assert main(["identify", "--contacts", "-", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["decision"] == "025_mug" and out["grasp_labels"][0] == "line 1"
+    monkeypatch.setattr("sys.stdin", io.StringIO('{"fingers": [{"name": "F1", "valid": 1}]}\n'))
+    assert main(["identify", "--contacts", "-"]) == 2
+    assert "standard input: line 1: F1: valid must be true or false" in capsys.readouterr().err
