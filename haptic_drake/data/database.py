@@ -436,9 +436,26 @@ def load(
             raise GraspDatabaseError(
                 f"{path}: made with "
                 + "; ".join(problems)
+                + _unknown_objects_hint(db.objects)
                 + " (regenerate it with `haptic-drake collect`, or load with check=False)"
             )
     return db
+
+
+def _unknown_objects_hint(objects: tuple[str, ...]) -> str:
+    """Name the objects no catalogue in use knows (a user catalogue's, issue 16)."""
+    from haptic_drake.errors import HapticDrakeError
+
+    unknown = []
+    for name in objects:
+        try:
+            resolve_object(name)
+        except HapticDrakeError:
+            unknown.append(name)
+    if not unknown:
+        return ""
+    return (f"; {', '.join(unknown)} not in any catalogue in use: give the catalogue file "
+            "it was made with (--catalog FILE or HAPTIC_DRAKE_CATALOG)")
 
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:

@@ -11,6 +11,7 @@ import trimesh
 from haptic_drake import catalog
 from haptic_drake.cli import main
 from haptic_drake.data import load
+from haptic_drake.data.database import GraspDatabaseError
 
 SYNTHETIC = "tests.support.synthetic:synthetic_grasp"
 
@@ -87,6 +88,8 @@ def test_catalogue_by_option_or_environment_in_collect_and_db_info(tmp_path, mon
     catalog.use_catalog(None)
     assert main(["db", "info", "--strict", str(out)]) == 1  # without it: not installed
     assert "my_brick" in capsys.readouterr().err
+    with pytest.raises(GraspDatabaseError, match="my_brick not in any catalogue in use: give the catalogue"):
+        load(out)
     monkeypatch.setenv(catalog.CATALOG_ENV, str(cat))
     assert main(["db", "info", "--strict", str(out)]) == 0
     assert "match the installed models" in capsys.readouterr().out
