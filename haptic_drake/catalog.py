@@ -7,8 +7,9 @@ The twenty built-in objects are the entries of the package's own catalogue file
 generator (:mod:`haptic_drake.assets.ycb`) builds every model to exactly these sizes. A
 user catalogue (:func:`use_catalog`, ``--catalog``, ``HAPTIC_DRAKE_CATALOG``) adds its
 objects beside them, found by the same functions (:func:`resolve_object`, ...). The
-file also names the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five objects (the default
-everywhere, and all the committed databases hold), and ``ycb20``, the whole catalogue.
+file also names the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five
+objects (the default everywhere, and all the committed databases hold), and ``ycb20``,
+the whole catalogue.
 
 Sources: the YCB Object and Model Set, B. Calli, A. Walsman, A. Singh, S. Srinivasa,
 P. Abbeel and A. M. Dollar, "Benchmarking in Manipulation Research: The YCB Object and
