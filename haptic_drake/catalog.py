@@ -238,6 +238,20 @@ def user_catalog() -> UserCatalog | None:
     return _user_cache[key]
 
 
+def catalog_record(object_ids: list[str] | tuple[str, ...]) -> dict[str, Any]:
+    """The ``catalog`` metadata a database of ``object_ids`` records: the user catalogue
+    file and the entries its objects among them were made from (``{}`` when they are all
+    built-in, so such a database's metadata is as before)."""
+    builtin = {o.ycb_id for o in builtin_objects()}
+    mine = [i for i in object_ids if i not in builtin]
+    user = user_catalog() if mine else None
+    if user is None:
+        return {}
+    from haptic_drake.object_catalog import catalog_record as record
+
+    return {"catalog": record(user.path, mine)}
+
+
 def forget_catalogs() -> None:
     """Drop what was read of user catalogue files (they are read again when next used)."""
     _user_cache.clear()

@@ -266,24 +266,38 @@ def check_catalog(catalog: ObjectCatalog, path: Path) -> None:
 # --------------------------------------------------------------------------- writing
 
 
+def entry_dict(obj: CatalogObject) -> dict:
+    """An entry as plain data, without its unset fields (as the file has it)."""
+    defaults = CatalogObject()
+    out = {}
+    for name in CatalogObject.__dataclass_fields__:
+        value = getattr(obj, name)
+        if value == getattr(defaults, name) and name not in ("id", "mass"):
+            continue
+        if isinstance(value, ApproachConfig):
+            base = ApproachConfig()
+            value = {k: getattr(value, k) for k in ApproachConfig.__dataclass_fields__
+                     if getattr(value, k) != getattr(base, k) or k == "height"}
+        out[name] = value
+    return out
+
+
+def catalog_record(path: Path, ids: "list[str]") -> dict:
+    """What a database records of the catalogue entries its user objects were made from:
+    the file, and per object its entry and the SHA-256 of its mesh or model file."""
+    catalog = read_catalog(path)
+    entries = {}
+    for obj in catalog.objects:
+        if obj.id in ids:
+            source = path.parent / (obj.mesh or obj.model)
+            entries[obj.id] = {**entry_dict(obj),
+                               "source_sha256": hashlib.sha256(source.read_bytes()).hexdigest()}
+    return {"file": str(path), "entries": entries}
+
+
 def catalog_yaml(catalog: ObjectCatalog) -> str:
     """YAML text of a catalogue, without the unset fields (what :func:`read_catalog` reads)."""
-    defaults = CatalogObject()
-
-    def entry(obj: CatalogObject) -> dict:
-        out = {}
-        for name in CatalogObject.__dataclass_fields__:
-            value = getattr(obj, name)
-            if value == getattr(defaults, name) and name not in ("id", "mass"):
-                continue
-            if isinstance(value, ApproachConfig):
-                base = ApproachConfig()
-                value = {k: getattr(value, k) for k in ApproachConfig.__dataclass_fields__
-                         if getattr(value, k) != getattr(base, k) or k == "height"}
-            out[name] = value
-        return out
-
-    data: dict = {"objects": [entry(o) for o in catalog.objects]}
+    data: dict = {"objects": [entry_dict(o) for o in catalog.objects]}
     if catalog.sets:
         data["sets"] = {k: list(v) for k, v in catalog.sets.items()}
     header = "# haptic-drake object catalogue (docs/objects.md); paths relative to this file.\n"

@@ -400,6 +400,10 @@ class GraspDatabase:
             f"grasp function: {meta.get('grasp_function')}",
             f"models: {models}",
         ]
+        catalog = meta.get("catalog")  # a user catalogue's entries (issue 16)
+        if isinstance(catalog, dict) and catalog.get("entries"):
+            lines.append(f"catalogue: {catalog.get('file')} (entries of "
+                         f"{', '.join(catalog['entries'])})")
         config = meta.get("config_yaml")
         if show_config and config is None:
             lines.append("config: none")

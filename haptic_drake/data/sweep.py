@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from haptic_drake.catalog import resolve_objects
+from haptic_drake.catalog import catalog_record, resolve_objects
 from haptic_drake.contact_types import (
     GRASP_STATUSES,
     FingerContacts,
@@ -376,6 +376,7 @@ def collect(
         "objects": object_ids,
         "pose_set": pose_set.spec,
         **provenance.provenance(config_yaml, fn),
+        **catalog_record(object_ids),  # a user catalogue's entries (issue 16)
     }
     parts = parts_dir(out)
 

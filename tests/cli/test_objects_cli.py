@@ -84,6 +84,10 @@ def test_catalogue_by_option_or_environment_in_collect_and_db_info(tmp_path, mon
                  "ring:4", "--out", str(out), "--grasp-fn", SYNTHETIC, "--no-progress"]) == 0
     assert load(out).objects == ("my_brick", "025_mug")
     assert "ycb/my_brick/my_brick.sdf" in load(out).model_hashes
+    record = load(out).metadata["catalog"]  # the entry it was made from
+    assert record["file"] == str(cat.resolve()) and list(record["entries"]) == ["my_brick"]
+    entry = record["entries"]["my_brick"]
+    assert entry["mesh"] == "meshes/brick.ply" and entry["mass"] == 0.1 and len(entry["source_sha256"]) == 64
     capsys.readouterr()
     catalog.use_catalog(None)
     assert main(["db", "info", "--strict", str(out)]) == 1  # without it: not installed
@@ -92,7 +96,8 @@ def test_catalogue_by_option_or_environment_in_collect_and_db_info(tmp_path, mon
         load(out)
     monkeypatch.setenv(catalog.CATALOG_ENV, str(cat))
     assert main(["db", "info", "--strict", str(out)]) == 0
-    assert "match the installed models" in capsys.readouterr().out
+    info = capsys.readouterr().out
+    assert "match the installed models" in info and "(entries of my_brick)" in info
 
 
 def test_a_bad_catalogue_is_one_line_before_anything_runs(tmp_path, capsys):
