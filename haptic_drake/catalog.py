@@ -1,9 +1,15 @@
 """The catalogue of known objects: YCB ids, short aliases and their physical facts.
 
-This is the one source of the objects' sizes and masses: the model generator
-(:mod:`haptic_drake.assets.ycb`) builds every model to exactly these sizes. It also names
-the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five objects (the default
-everywhere, and all the committed databases hold), and ``ycb20``, the whole catalogue.
+The twenty built-in objects are the entries of the package's own catalogue file
+(``models/objects.yaml``, :data:`BUILTIN_CATALOG`), in the same format as a user's
+(:mod:`haptic_drake.object_catalog`, ``docs/objects.md``), read here on first use into
+:data:`OBJECTS`. That file is the one source of the objects' sizes and masses: the model
+generator (:mod:`haptic_drake.assets.ycb`) builds every model to exactly these sizes. A
+user catalogue (:func:`use_catalog`, ``--catalog``, ``HAPTIC_DRAKE_CATALOG``) adds its
+objects beside them, found by the same functions (:func:`resolve_object`, ...). The
+file also names the object *sets* (:data:`OBJECT_SETS`): ``paper5``, the paper's five
+objects (the default everywhere, and all the committed databases hold), and ``ycb20``,
+the whole catalogue.
 
 Sources: the YCB Object and Model Set, B. Calli, A. Walsman, A. Singh, S. Srinivasa,
 P. Abbeel and A. M. Dollar, "Benchmarking in Manipulation Research: The YCB Object and
@@ -63,7 +69,10 @@ the support (bottom centre), +z up; the mug's handle points along +x.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 from haptic_drake.errors import UnknownObjectError
 
@@ -79,53 +88,82 @@ class ObjectInfo:
     size: tuple[float, float, float]
     """Axis-aligned bounding box (x, y, z) of the model in its frame O, metres (the
     generated model spans exactly this box)."""
+    model_file: str | None = None
+    """A user catalogue's object (:mod:`haptic_drake.object_catalog`): the absolute path
+    of its SDFormat/URDF model (generated into the catalogue's cache folder, or the
+    user's own model taken as it is). None: a built-in object, in the package."""
+    body_name: str | None = None
+    """The model's body that is the object (None: the body named by ``ycb_id``)."""
+    base_radius: float | None = None
+    """A generated model's: the radius of the largest circle about the origin inside the
+    convex hull of its lowest points (within 1 mm of z = 0), i.e. where it can stand; the
+    scene's feet go no further out (no feet if it is too small: a cone on its tip). None:
+    a flat bottom as wide as the footprint (the built-in objects)."""
 
     @property
     def model_url(self) -> str:
-        """Drake package URL of the object's SDFormat file."""
+        """Drake URL of the object's model: ``package://`` for a built-in object,
+        ``file://`` for a user catalogue's."""
+        if self.model_file is not None:
+            return Path(self.model_file).as_uri()
         return f"package://haptic_drake/ycb/{self.ycb_id}/{self.ycb_id}.sdf"
+
+    @property
+    def body(self) -> str:
+        """Name of the object's body in its model."""
+        return self.body_name or self.ycb_id
+
+    @property
+    def builtin(self) -> bool:
+        return self.model_file is None
 
     @property
     def height(self) -> float:
         return self.size[2]
 
 
-OBJECTS: tuple[ObjectInfo, ...] = (
-    # The paper's five, in the paper's order o1..o5 (the ``paper5`` set).
-    ObjectInfo("007_tuna_fish_can", "tuna_can", 0.171, (0.084, 0.084, 0.0335)),
-    ObjectInfo("025_mug", "mug", 0.118, (0.117, 0.093, 0.0813)),
-    ObjectInfo("024_bowl", "bowl", 0.147, (0.1628, 0.1628, 0.055)),
-    ObjectInfo("055_baseball", "baseball", 0.148, (0.0732, 0.0732, 0.0732)),
-    ObjectInfo("061_foam_brick", "foam_brick", 0.028, (0.05, 0.05, 0.075)),
-    # Balls (spheres).
-    ObjectInfo("058_golf_ball", "golf_ball", 0.046, (0.0426, 0.0426, 0.0426)),
-    ObjectInfo("057_racquetball", "racquetball", 0.041, (0.0558, 0.0558, 0.0558)),
-    ObjectInfo("056_tennis_ball", "tennis_ball", 0.058, (0.0668, 0.0668, 0.0668)),
-    ObjectInfo("054_softball", "softball", 0.191, (0.0954, 0.0954, 0.0954)),
-    ObjectInfo("017_orange", "orange", 0.047, (0.0725, 0.0725, 0.0725)),
-    # Cans (cylinders; the potted meat can is a rectangular can, a box).
-    ObjectInfo("005_tomato_soup_can", "tomato_soup_can", 0.349, (0.066, 0.066, 0.101)),
-    ObjectInfo("002_master_chef_can", "master_chef_can", 0.414, (0.102, 0.102, 0.139)),
-    ObjectInfo("010_potted_meat_can", "potted_meat_can", 0.370, (0.0966, 0.0526, 0.0785)),
-    # Boxes.
-    ObjectInfo("009_gelatin_box", "gelatin_box", 0.097, (0.085, 0.073, 0.028)),
-    ObjectInfo("008_pudding_box", "pudding_box", 0.187, (0.110, 0.089, 0.035)),
-    ObjectInfo("004_sugar_box", "sugar_box", 0.514, (0.175, 0.089, 0.038)),
-    ObjectInfo("077_rubiks_cube", "rubiks_cube", 0.094, (0.058, 0.058, 0.058)),
-    ObjectInfo("036_wood_block", "wood_block", 0.729, (0.085, 0.085, 0.200)),
-    # Stacking cups (open cups of revolution): the smallest and the largest.
-    ObjectInfo("065-a_cups", "cup_a", 0.013, (0.0573, 0.0573, 0.0615)),
-    ObjectInfo("065-j_cups", "cup_j", 0.038, (0.1027, 0.1027, 0.0755)),
-)
-"""Every catalogued object: the paper's five first (o1..o5, the paper's order), then the
-fifteen more of ``ycb20``."""
+BUILTIN_CATALOG = "objects.yaml"
+"""The package's own catalogue file, in the models folder (``models/objects.yaml`` in a
+source checkout): the twenty built-in objects as entries of the user catalogue format
+(:mod:`haptic_drake.object_catalog`), each a model taken as it is, and the sets
+``paper5`` and ``ycb20``."""
 
-OBJECT_SETS: dict[str, tuple[str, ...]] = {
-    "paper5": tuple(o.ycb_id for o in OBJECTS[:5]),
-    "ycb20": tuple(o.ycb_id for o in OBJECTS),
-}
-"""Named object sets: set name -> YCB ids in order. ``paper5`` is the default everywhere
-(the committed databases hold exactly these); ``ycb20`` is the whole catalogue."""
+_builtin: dict[str, Any] = {}
+
+
+def _load_builtin() -> dict[str, Any]:
+    """Read the package's catalogue once (the models are not read: ``haptic-drake
+    models`` regenerates them from these sizes, so they may be missing)."""
+    if not _builtin:
+        from haptic_drake.object_catalog import read_builtin_catalog  # pydrake's YAML: lazy
+
+        objects, sets = read_builtin_catalog()
+        _builtin.update(objects=objects, sets=sets)
+    return _builtin
+
+
+def builtin_objects() -> tuple[ObjectInfo, ...]:
+    """The built-in twenty (:data:`OBJECTS`): the paper's five first (o1..o5, the paper's
+    order), then the fifteen more of ``ycb20``."""
+    return _load_builtin()["objects"]
+
+
+def builtin_sets() -> dict[str, tuple[str, ...]]:
+    """Named object sets (:data:`OBJECT_SETS`): set name -> YCB ids in order. ``paper5``
+    is the default everywhere (the committed databases hold exactly these); ``ycb20`` is
+    the whole built-in catalogue."""
+    return _load_builtin()["sets"]
+
+
+def __getattr__(name: str) -> Any:
+    """``OBJECTS`` and ``OBJECT_SETS``, read from the package's catalogue file on first
+    use (so that this module imports nothing heavy)."""
+    if name == "OBJECTS":
+        return builtin_objects()
+    if name == "OBJECT_SETS":
+        return builtin_sets()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 DEFAULT_OBJECT_SET = "paper5"
 """The set a verb uses when no objects are named."""
@@ -137,16 +175,126 @@ OBJECT_SET_HELP = (
 """One help text for every ``--objects`` option."""
 
 
-def known_names() -> list[str]:
-    """Every accepted object name: YCB ids and aliases (set names are not object names)."""
-    return [n for o in OBJECTS for n in (o.ycb_id, o.alias)]
+CATALOG_ENV = "HAPTIC_DRAKE_CATALOG"
+"""Environment variable naming a user catalogue file (:func:`use_catalog`); spawned worker
+processes inherit it, so they know the same objects."""
+
+
+@dataclass(frozen=True)
+class UserCatalog:
+    """What a user catalogue file adds (:func:`haptic_drake.object_catalog.catalog_objects`)."""
+
+    path: Path
+    objects: tuple[ObjectInfo, ...]
+    sets: dict[str, tuple[str, ...]]
+    approaches: dict[str, Any]
+    """YCB id -> its :class:`~haptic_drake.config.ApproachConfig` (the entry's own, or
+    one derived from its size)."""
+
+
+_user_cache: dict[str, UserCatalog] = {}
+_loading: set[str] = set()
+
+
+def use_catalog(path: str | Path | None) -> None:
+    """Make a user catalogue file's objects known beside the built-in twenty (None: only
+    the built-in ones). Process-wide (the ``--catalog`` option and ``HAPTIC_DRAKE_CATALOG``
+    do this); it sets the environment variable so that spawned workers see it too. The
+    file is read (and its models built) when an object is first looked up."""
+    if path is None or str(path) == "":
+        os.environ.pop(CATALOG_ENV, None)
+    else:
+        os.environ[CATALOG_ENV] = str(Path(path).expanduser().resolve())
+
+
+def active_catalog() -> Path | None:
+    """The user catalogue file in use (:func:`use_catalog`), or None."""
+    value = os.environ.get(CATALOG_ENV, "").strip()
+    return Path(value).expanduser().resolve() if value else None
+
+
+def user_catalog() -> UserCatalog | None:
+    """The active user catalogue, read (and its models built) on first use; None if none."""
+    path = active_catalog()
+    if path is None:
+        return None
+    try:  # a file changed since it was read (``objects add``) is read again
+        stat = path.stat()
+        key = f"{path}:{stat.st_mtime_ns}:{stat.st_size}"
+    except OSError:
+        key = str(path)
+    if key not in _user_cache:
+        if key in _loading:  # a lookup made while the file is read: the built-in only
+            return None
+        from haptic_drake.object_catalog import catalog_objects  # pydrake, trimesh: lazy
+
+        _loading.add(key)
+        try:
+            loaded = catalog_objects(path)
+        finally:
+            _loading.discard(key)
+        _user_cache.clear()
+        _user_cache[key] = loaded
+    return _user_cache[key]
+
+
+def catalog_record(object_ids: list[str] | tuple[str, ...]) -> dict[str, Any]:
+    """The ``catalog`` metadata a database of ``object_ids`` records: the user catalogue
+    file and the entries its objects among them were made from (``{}`` when they are all
+    built-in, so such a database's metadata is as before)."""
+    builtin = {o.ycb_id for o in builtin_objects()}
+    mine = [i for i in object_ids if i not in builtin]
+    user = user_catalog() if mine else None
+    if user is None:
+        return {}
+    from haptic_drake.object_catalog import catalog_record as record
+
+    return {"catalog": record(user.path, mine)}
+
+
+def forget_catalogs() -> None:
+    """Drop what was read of user catalogue files (they are read again when next used)."""
+    _user_cache.clear()
+
+
+def user_objects() -> tuple[ObjectInfo, ...]:
+    """The active user catalogue's objects (:func:`use_catalog`), in the file's order."""
+    user = user_catalog()
+    return user.objects if user is not None else ()
+
+
+def all_objects() -> tuple[ObjectInfo, ...]:
+    """The built-in twenty, then the active user catalogue's objects."""
+    return builtin_objects() + user_objects()
+
+
+def object_sets() -> dict[str, tuple[str, ...]]:
+    """:data:`OBJECT_SETS`, plus the sets the active user catalogue names."""
+    user = user_catalog()
+    return {**builtin_sets(), **(user.sets if user is not None else {})}
+
+
+def known_names(include_user: bool = False) -> list[str]:
+    """Every accepted object name: YCB ids and aliases (set names are not object names);
+    the built-in objects' only unless ``include_user`` (reading the user catalogue)."""
+    objects = all_objects() if include_user else builtin_objects()
+    return [n for o in objects for n in (o.ycb_id, o.alias)]
+
+
+def _number(ycb_id: str) -> int | None:
+    head = ycb_id[:3]
+    return int(head) if head.isdigit() else None
 
 
 def resolve_object(name: str) -> ObjectInfo:
     """Find an object by YCB id (``025_mug``), alias (``mug``) or bare id number (``25``)."""
     key = name.strip().lower()
-    found = [o for o in OBJECTS if key in (o.ycb_id, o.alias)] or [
-        o for o in OBJECTS if key.isdigit() and int(key) == int(o.ycb_id[:3])]
+    builtin = [o for o in builtin_objects() if key in (o.ycb_id, o.alias)]
+    if builtin:  # never reads a user catalogue (its names cannot be these)
+        return builtin[0]
+    objects = all_objects()
+    found = [o for o in objects if key in (o.ycb_id.lower(), o.alias.lower())] or [
+        o for o in objects if key.isdigit() and int(key) == _number(o.ycb_id)]
     if len(found) == 1:
         return found[0]
     if found:  # a bare number shared by several objects (65: the stacking cups)
@@ -154,8 +302,8 @@ def resolve_object(name: str) -> ObjectInfo:
             f"ambiguous object {name!r}: " + ", ".join(o.ycb_id for o in found))
     raise UnknownObjectError(
         f"unknown object {name!r}; known objects: "
-        + ", ".join(f"{o.ycb_id} ({o.alias})" for o in OBJECTS)
-        + "; object sets: " + ", ".join(OBJECT_SETS)
+        + ", ".join(f"{o.ycb_id} ({o.alias})" for o in objects)
+        + "; object sets: " + ", ".join(object_sets())
     )
 
 
@@ -164,10 +312,11 @@ def object_set(name: str) -> list[ObjectInfo]:
     key = name.strip().lower()
     if key == "all":
         key = DEFAULT_OBJECT_SET
-    if key not in OBJECT_SETS:
+    sets = object_sets()
+    if key not in sets:
         raise UnknownObjectError(
-            f"unknown object set {name!r}; object sets: " + ", ".join(OBJECT_SETS))
-    return [resolve_object(i) for i in OBJECT_SETS[key]]
+            f"unknown object set {name!r}; object sets: " + ", ".join(sets))
+    return [resolve_object(i) for i in sets[key]]
 
 
 def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[ObjectInfo]:
@@ -188,8 +337,9 @@ def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[Obj
     if not items:
         return object_set(DEFAULT_OBJECT_SET)
     out: list[ObjectInfo] = []
+    sets = object_sets()
     for item in items:
         key = item.lower()
-        found = object_set(key) if key in OBJECT_SETS or key == "all" else [resolve_object(item)]
+        found = object_set(key) if key in sets or key == "all" else [resolve_object(item)]
         out.extend(o for o in found if o not in out)
     return out

@@ -157,6 +157,8 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from haptic_drake.cli.catalog_option import add_catalog_option
+    add_catalog_option(grasp)
     grasp.add_argument("--object", required=True,
                        help=f"any of the {len(OBJECTS)} catalogued objects: "
                        + ", ".join(o.alias for o in OBJECTS)

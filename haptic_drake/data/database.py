@@ -423,6 +423,10 @@ class GraspDatabase:
             f"grasp function: {meta.get('grasp_function')}",
             f"models: {models}",
         ]
+        catalog = meta.get("catalog")  # a user catalogue's entries
+        if isinstance(catalog, dict) and catalog.get("entries"):
+            lines.append(f"catalogue: {catalog.get('file')} (entries of "
+                         f"{', '.join(catalog['entries'])})")
         config = meta.get("config_yaml")
         if show_config and config is None:
             lines.append("config: none")
@@ -459,6 +463,7 @@ def load(
             raise GraspDatabaseError(
                 f"{path}: made with "
                 + "; ".join(problems)
+                + _unknown_objects_hint(db.objects)
                 + " (regenerate it with `haptic-drake collect`, or load with check=False)"
             )
     return db
@@ -476,6 +481,22 @@ def _installed_copy_hint(path: Path) -> str:
         return ""
     return (f" in {Path.cwd()} (data/ paths are relative to the repository's root); "
             f"the committed database is installed at {installed}")
+
+
+def _unknown_objects_hint(objects: tuple[str, ...]) -> str:
+    """Name the objects no catalogue in use knows (a user catalogue's, not given now)."""
+    from haptic_drake.errors import HapticDrakeError
+
+    unknown = []
+    for name in objects:
+        try:
+            resolve_object(name)
+        except HapticDrakeError:
+            unknown.append(name)
+    if not unknown:
+        return ""
+    return (f"; {', '.join(unknown)} not in any catalogue in use: give the catalogue file "
+            "it was made with (--catalog FILE or HAPTIC_DRAKE_CATALOG)")
 
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:
