@@ -70,9 +70,29 @@ class KeyTable:
         hit = self.keys[idx] == keys
         return np.where(hit[:, None], self.counts[idx], 0)
 
+    @property
+    def vote_weights(self) -> np.ndarray | None:
+        """``(M,)`` what each object's votes are scaled by, or None when no scaling is due.
+
+        A count grows with the number of training grasps, so an object trained on fewer
+        grasps than another (a user's 36-yaw ring beside the committed 360-yaw one, or an
+        object held by only one of several training databases) would get fewer votes for
+        the same geometry. Each object's votes are therefore scaled to the largest training
+        set's: ``max(G) / G_o`` for ``G_o`` grasps (metadata ``grasps``). With equal sets
+        (the paper's protocol: L poses for every object) there is nothing to scale, and the
+        votes are the paper's Eq. 2 exactly."""
+        grasps = self.metadata.get("grasps")
+        if grasps is None or len(set(grasps)) <= 1:
+            return None
+        g = np.asarray(grasps, dtype=float)
+        return g.max() / g
+
     def votes(self, keys: np.ndarray) -> np.ndarray:
-        """``(M,)`` the paper's votes: each key adds its training count to each object."""
-        return self.lookup(keys).sum(axis=0)
+        """``(M,)`` the paper's votes: each key adds its training count to each object
+        (scaled by :attr:`vote_weights` when the objects had unequal training sets)."""
+        votes = self.lookup(keys).sum(axis=0)
+        weights = self.vote_weights
+        return votes if weights is None else votes * weights
 
 
 def database_digest(dbs: Sequence[Any]) -> str:
@@ -134,24 +154,27 @@ def build_table(
     missing = [o for o in objects if not any(o in db.objects for db in dbs)]
     if missing:
         raise KeyTableError(f"the training databases have no grasps of {', '.join(missing)}")
-    per_object = []
+    per_object, grasps = [], []
     for name in objects:
-        found = []
+        found, rows_of_object = [], 0
         for part, db in enumerate(dbs):
             if name not in db.objects:
                 continue  # a database may add grasps of some objects only
             rows = db.object_index == db.objects.index(name)
+            rows_of_object += int(rows.sum())
             p, n = sample_noisy_contacts(db.position[rows], db.normal[rows], noise,
                                          object_rng(seed, name, part))
             valid = np.broadcast_to(db.valid[rows][:, None, :], p.shape[:-1])
             keys, usable = grasp_keys(p, n, valid, features)
             found.append(keys[usable])
         per_object.append(np.unique(np.concatenate(found), return_counts=True))
+        grasps.append(rows_of_object)
     all_keys = np.unique(np.concatenate([k for k, _ in per_object]))
     counts = np.zeros((all_keys.size, len(objects)), dtype=np.int64)
     for o, (k, c) in enumerate(per_object):
         counts[np.searchsorted(all_keys, k), o] = c
-    return KeyTable(all_keys, counts, objects, table_metadata(dbs, objects, features, noise, seed))
+    metadata = {**table_metadata(dbs, objects, features, noise, seed), "grasps": grasps}
+    return KeyTable(all_keys, counts, objects, metadata)
 
 
 def save_table(table: KeyTable, path: str | os.PathLike) -> Path:

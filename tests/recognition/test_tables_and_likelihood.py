@@ -144,3 +144,22 @@ def test_bayes_update_by_hand_and_never_nan():
     for _ in range(2000):
         b = bayes_update(b, vote_ratio(rng.integers(0, 3, 4), 0.01))
         assert np.isfinite(b).all() and b.sum() == pytest.approx(1.0) and (b > 0).all()
+
+
+def test_an_object_trained_on_fewer_grasps_gets_the_same_votes_for_the_same_shape():
+    """Training databases may differ in size (a user's 36-yaw ring beside a 360-yaw one):
+    two objects of one shape, one trained at a tenth of the yaws, must get equal shares of
+    the votes, not a tenth; with equal sets the votes stay the paper's, unscaled."""
+    shape = {"big": lambda yaw: (0.06, 0.05)}
+    many = ring_database(shape, num_yaws=360)
+    few = ring_database({"small": shape["big"]}, num_yaws=36)
+    features, noise = FeatureConfig(), NoiseConfig()
+    table = build_table([many, few], features, noise, seed=0)
+    grasps = dict(zip(table.objects, table.metadata["grasps"]))
+    assert grasps == {"big": 360, "small": 36}
+    keys = np.unique(table.keys)
+    share = dict(zip(table.objects, vote_ratio(table.votes(keys), 0.0)))
+    assert share["small"] == pytest.approx(0.5, abs=0.05)
+    equal = build_table(many, features, noise, seed=0)
+    assert equal.vote_weights is None
+    np.testing.assert_array_equal(equal.votes(keys), equal.lookup(keys).sum(axis=0))
