@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -29,7 +30,7 @@ from haptic_drake.contact_types import (
 
 
 @functools.lru_cache(maxsize=16)
-def _options(config_yaml: str | None) -> tuple[float, tuple[float, ...]]:
+def _options(config_yaml: str | None) -> tuple[float, tuple[float, ...], float]:
     data: Any = None
     if config_yaml:
         from pydrake.common.yaml import yaml_load_data
@@ -38,7 +39,7 @@ def _options(config_yaml: str | None) -> tuple[float, tuple[float, ...]]:
     data = data if isinstance(data, dict) else {}
     fraction = float(data.get("synthetic_no_contact_fraction", 0.05))
     fail_yaws = tuple(float(y) for y in data.get("synthetic_fail_yaws", []) or [])
-    return fraction, fail_yaws
+    return fraction, fail_yaws, float(data.get("synthetic_delay_s", 0.0))
 
 
 def _rot_z(deg: float) -> np.ndarray:
@@ -52,9 +53,12 @@ def synthetic_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) ->
     Config YAML keys (all optional): ``synthetic_no_contact_fraction`` (default 0.05) of
     grasps lose one finger (picked by a hash of object and pose, so identical in every
     process); a grasp whose yaw is in ``synthetic_fail_yaws`` raises SimulationFailure, to
-    exercise the failure path.
+    exercise the failure path; ``synthetic_delay_s`` (default 0) sleeps that long per grasp,
+    so that a test can act in the middle of a sweep (kill a worker).
     """
-    fraction, fail_yaws = _options(config_yaml)
+    fraction, fail_yaws, delay = _options(config_yaml)
+    if delay > 0:
+        time.sleep(delay)
     if any(abs(pose.yaw_deg - y) < 1e-9 for y in fail_yaws):
         raise SimulationFailure(f"synthetic simulation failure at yaw {pose.yaw_deg} deg")
     info = resolve_object(object_id)

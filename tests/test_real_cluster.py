@@ -1,0 +1,202 @@
+"""A real Dask cluster on localhost: a ``dask scheduler`` and two ``dask worker`` processes,
+started as a user would start them on many machines, with ``collect --scheduler`` and
+``reproduce --scheduler`` pointed at it; the results equal the local run's.
+
+Every process is started in its own session and killed by its group in a ``finally``;
+a preload (tests/support/cluster_preload.py) makes each exit when this test process dies,
+and the workers exit when the scheduler goes (``--death-timeout``): nothing is orphaned.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from haptic_drake.cli import main
+from haptic_drake.data import collect, load
+from haptic_drake.data.sweep import GRASPS_DIR, parts_dir
+from tests.support.synthetic import synthetic_grasp
+
+pytestmark = pytest.mark.slow
+
+ROOT = Path(__file__).resolve().parents[1]
+START_TIMEOUT_S = 60.0
+"""Bound on starting the cluster (a scheduler and its workers come up in 2-5 s)."""
+STOP_TIMEOUT_S = 10.0
+SYNTHETIC = "tests.support.synthetic:synthetic_grasp"
+
+
+@dataclass
+class Cluster:
+    address: str
+    scheduler: subprocess.Popen
+    workers: list[subprocess.Popen]
+
+    def kill_worker(self, k: int) -> None:
+        """SIGKILL worker k (no goodbye to the scheduler: a machine that dies)."""
+        _kill_group(self.workers[k], signal.SIGKILL)
+        self.workers[k].wait(STOP_TIMEOUT_S)
+
+
+def _kill_group(process: subprocess.Popen, sig: int) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, sig)  # its own session: its group is it and its children
+
+
+def _stop(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        _kill_group(process, signal.SIGTERM)
+        try:
+            process.wait(STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            _kill_group(process, signal.SIGKILL)
+            process.wait(STOP_TIMEOUT_S)
+    _kill_group(process, signal.SIGKILL)  # any child left in its group
+
+
+@contextlib.contextmanager
+def real_cluster(tmp: Path, workers: int = 2) -> Iterator[Cluster]:
+    """A scheduler on a free port of 127.0.0.1 and ``workers`` single-thread workers."""
+    from distributed import Client
+
+    env = {**os.environ, "HAPTIC_TEST_PARENT_PID": str(os.getpid()),
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    common = dict(cwd=ROOT, env=env, start_new_session=True, stdin=subprocess.DEVNULL)
+    preload = ["--preload", "tests.support.cluster_preload"]
+    scheduler_file = tmp / "scheduler.json"
+    log = (tmp / "cluster.log").open("w")
+    processes: list[subprocess.Popen] = []
+    try:
+        scheduler = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+             "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file),
+             *preload], stdout=log, stderr=subprocess.STDOUT, **common)
+        processes.append(scheduler)
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not scheduler_file.exists():
+            assert scheduler.poll() is None, f"dask scheduler exited: {_log(tmp)}"
+            assert time.monotonic() < deadline, f"no scheduler after {START_TIMEOUT_S} s"
+            time.sleep(0.05)
+        time.sleep(0.1)  # the file is written whole (json.dump), but let it be closed
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        started = []
+        for k in range(workers):
+            started.append(subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", address,
+                 "--nthreads", "1", "--nworkers", "1", "--no-nanny", "--host", "127.0.0.1",
+                 "--no-dashboard", "--name", f"w{k}", "--death-timeout", "20", *preload],
+                stdout=log, stderr=subprocess.STDOUT, **common))
+            processes.append(started[-1])
+        with Client(address, timeout=START_TIMEOUT_S) as client:
+            client.wait_for_workers(workers, timeout=START_TIMEOUT_S)
+        yield Cluster(address, scheduler, started)
+    finally:
+        for process in reversed(processes):  # workers first, then the scheduler
+            _stop(process)
+        log.close()
+
+
+def _log(tmp: Path) -> str:
+    return (tmp / "cluster.log").read_text()[-2000:]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory) -> Iterator[Cluster]:
+    with real_cluster(tmp_path_factory.mktemp("cluster")) as c:
+        yield c
+
+
+def _collect_cli(out: Path, *extra: str) -> int:
+    return main(["collect", "--objects", "mug,tuna_can,bowl", "--poses", "ring:12",
+                 "--grasp-fn", SYNTHETIC, "--chunk-size", "5", "--no-progress",
+                 "--out", str(out), *extra])
+
+
+def test_collect_on_a_real_cluster_equals_the_local_run(cluster, tmp_path):
+    assert _collect_cli(tmp_path / "local.npz") == 0
+    assert _collect_cli(tmp_path / "remote.npz", "--scheduler", cluster.address) == 0
+    local, remote = load(tmp_path / "local.npz"), load(tmp_path / "remote.npz")
+    assert remote.equals(local)  # every field, entry by entry
+    assert len(remote.status) == 36
+
+
+def test_physics_grasps_on_a_real_cluster_equal_the_local_run(cluster, tmp_path):
+    """Two real Drake grasps per worker; bit-identical rows on one machine."""
+    local = collect(["061_foam_brick"], "ring:4", tmp_path / "local.npz", chunk_size=2,
+                    progress=False)
+    assert main(["collect", "--objects", "061_foam_brick", "--poses", "ring:4",
+                 "--chunk-size", "2", "--no-progress", "--out", str(tmp_path / "remote.npz"),
+                 "--scheduler", cluster.address]) == 0
+    remote = load(tmp_path / "remote.npz")
+    assert list(remote.status) == ["ok"] * 4
+    assert remote.equals(local)
+
+
+def test_reproduce_on_a_real_cluster_equals_the_local_run(cluster, tmp_path):
+    train = tmp_path / "train.npz"
+    assert main(["collect", "--objects", "mug,tuna_can,bowl,foam_brick", "--poses", "ring:24",
+                 "--grasp-fn", SYNTHETIC, "--no-progress", "--out", str(train)]) == 0
+    argv = ["reproduce", "--train", str(train), "--test", str(train), "--methods", "P",
+            "--likelihoods", "votes", "--explorations", "passive", "active", "--trials", "3",
+            "--no-figures", "--no-progress"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([*argv, "--out", str(tmp_path / "local")]) == 0
+        assert main([*argv, "--out", str(tmp_path / "remote"), "--scheduler",
+                     cluster.address]) == 0
+    local = json.loads((tmp_path / "local" / "summary.json").read_text())
+    remote = json.loads((tmp_path / "remote" / "summary.json").read_text())
+    assert remote == local
+    assert len(local["cells"]) == 2
+
+
+def test_a_worker_killed_mid_sweep_leaves_the_sweep_to_the_other(tmp_path):
+    """SIGKILL one of two workers while grasps run: the scheduler gives its grasps to the
+    survivor and the sweep finishes, equal to the local run (docs/scaling.md)."""
+    from distributed import Client
+
+    config = tmp_path / "slow.yaml"
+    config.write_text("synthetic_delay_s: 0.05\nsynthetic_no_contact_fraction: 0.25\n")
+    out = tmp_path / "remote.npz"
+    with real_cluster(tmp_path) as c:
+        grasps = parts_dir(out) / GRASPS_DIR
+        killed = threading.Event()
+
+        def kill_when_started() -> None:
+            deadline = time.monotonic() + START_TIMEOUT_S
+            while time.monotonic() < deadline:
+                if grasps.is_dir() and len(list(grasps.iterdir())) >= 4:
+                    c.kill_worker(0)
+                    killed.set()
+                    return
+                time.sleep(0.01)
+
+        killer = threading.Thread(target=kill_when_started, daemon=True)
+        killer.start()
+        with Client(c.address, timeout=START_TIMEOUT_S) as client:
+            remote = collect("mug,tuna_can", "ring:12", out, executor=client.get_executor(),
+                             grasp_fn=synthetic_grasp, config=config.read_text(),
+                             chunk_size=5, progress=False)
+            survivors = len(client.scheduler_info()["workers"])
+        killer.join(STOP_TIMEOUT_S)
+        assert killed.is_set(), "the sweep ended before a worker could be killed"
+        assert c.workers[0].poll() is not None and survivors == 1
+    local = collect("mug,tuna_can", "ring:12", tmp_path / "local.npz",
+                    grasp_fn=synthetic_grasp, config=config.read_text(), chunk_size=5,
+                    progress=False)
+    assert remote.equals(local)
+    assert load(out).equals(local) and not parts_dir(out).exists()
+    np.testing.assert_array_equal(np.bincount(remote.object_index), [12, 12])
