@@ -281,6 +281,38 @@ class HandConfig:
 
 
 @dataclass
+class SettleConfig:
+    """The settled read: the contacts are read once the grasp has settled, at the latest
+    at the cycle's fixed ``read_time`` (``haptic_drake.sim.settle.SettleDetector``).
+
+    Settled means: at ``checks`` checks in a row, ``check_period`` apart and none before
+    ``earliest``, every hand joint turns slower than ``joint_speed`` and no finger's
+    contact force changes faster than ``force_rate``. The thresholds are measured
+    (benchmarks/README.md, "Settle, then read"): a closing finger turns at 2.45 rad/s, a
+    finger that has stopped on the object at 0.005 rad/s or less.
+    """
+
+    joint_speed: float = 0.05
+    """rad/s: every hand joint (spread, proximal, distal) slower than this."""
+    force_rate: float = 10.0
+    """N/s: every finger's normal force changes slower than this between two checks."""
+    checks: int = 3
+    """Consecutive quiet checks needed."""
+    check_period: float = 1.0 / 256.0
+    """s; a multiple of the plant step."""
+    earliest: float = 0.25
+    """No check before this (s into the cycle): the hand starts at rest."""
+
+    def validate(self) -> None:
+        check_fields(self, "cycle.settle")
+        if min(self.joint_speed, self.force_rate, self.check_period) <= 0 or self.checks < 1:
+            raise ConfigError(
+                "cycle.settle: joint_speed, force_rate and check_period must be > 0, checks >= 1")
+        if self.earliest < 0:
+            raise ConfigError("cycle.settle: earliest must be >= 0")
+
+
+@dataclass
 class GraspCycleConfig:
     """Timing of one grasp cycle (s): approach, close, hold, read, release, retreat.
 
@@ -304,6 +336,10 @@ class GraspCycleConfig:
     retreat_time: float = 0.125
     grip_closed_deg: float = 140.0
     """Motor target when closing, in proximal-joint degrees (140 = fully closed)."""
+    settle: SettleConfig | None = None
+    """None (default): read at ``read_time``. A :class:`SettleConfig`: read as soon as the
+    grasp has settled, ``read_time`` at the latest (the database records when). Not for
+    the closed loop, whose cycle keeps its fixed schedule."""
 
     @property
     def read_time(self) -> float:
@@ -326,6 +362,8 @@ class GraspCycleConfig:
                 f"grasp cycle: contacts would be read at {self.read_time:g} s, before the "
                 f"approach ends at {self.approach_time:g} s"
             )
+        if self.settle is not None:
+            self.settle.validate()
 
 
 @dataclass

@@ -87,3 +87,6 @@ class GraspOutcome:
     reason: str = ""
     X_PO: np.ndarray = field(default_factory=lambda: np.full((4, 4), np.nan))
     """Pose of the object frame O in the palm frame P when the contacts were read (4x4)."""
+    read_time: float | None = None
+    """When the contacts were read (s into the cycle) with the settled read
+    (``cycle.settle``); None for the fixed read at the config's ``read_time``."""

@@ -32,6 +32,10 @@ field               shape       dtype      meaning
                                            when the contacts were read (metres); NaN on
                                            ``sim_failure``
 ``metadata``        ()          unicode    JSON object, see below
+``read_time``       (n,)        float64    optional: when the contacts were read, s into
+                                           the cycle, for a settled read (``cycle.settle``);
+                                           NaN where unknown. Absent: the fixed read time
+                                           of ``config_yaml`` (older files, the default)
 ==================  ==========  =========  ==============================================
 
 Metadata keys (:data:`METADATA_TYPES`): ``format``, ``format_version``, ``objects`` (same
@@ -106,6 +110,8 @@ FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
 """Every field of the file: dtype kind and shape (n grasps, m objects)."""
 ARRAY_FIELDS = tuple(k for k in FIELDS if k not in ("objects", "metadata"))
 """The per-row fields (everything but ``objects`` and ``metadata``)."""
+OPTIONAL_FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {"read_time": ("f", (_N,))}
+"""Per-row fields a file may lack (it then loads with the attribute None)."""
 
 _STR, _OPT_STR = (str,), (str, type(None))
 METADATA_TYPES: dict[str, tuple[type, ...]] = {
@@ -187,6 +193,8 @@ class GraspDatabase:
     reason: np.ndarray
     X_PO: np.ndarray
     metadata: dict[str, Any]
+    read_time: np.ndarray | None = None
+    """Optional (see the format): None when every grasp was read at the fixed time."""
 
     def __post_init__(self) -> None:
         self.objects = tuple(str(o) for o in self.objects)
@@ -224,6 +232,9 @@ class GraspDatabase:
             reason=np.array([o.reason for o in out], dtype=str).reshape(n),
             X_PO=np.array([o.X_PO for o in out], dtype=float).reshape(n, 4, 4),
             metadata=dict(metadata),
+            read_time=None if all(o.read_time is None for o in out) else np.array(
+                [np.nan if o.read_time is None else o.read_time for o in out], dtype=float
+            ).reshape(n),
         )
 
     @classmethod
@@ -233,6 +244,9 @@ class GraspDatabase:
         """Join parts (e.g. a sweep's chunks) in (object, pose) order, whatever their order."""
         parts = list(parts)
         fields = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ARRAY_FIELDS}
+        if any(p.read_time is not None for p in parts):
+            fields["read_time"] = np.concatenate([
+                np.full(len(p), np.nan) if p.read_time is None else p.read_time for p in parts])
         order = np.lexsort((fields["pose_index"], fields["object_index"]))
         fields = {k: v[order] for k, v in fields.items()}
         fields["status"] = fields["status"].astype(_STATUS_DTYPE)
@@ -272,6 +286,8 @@ class GraspDatabase:
             str(self.status[i]),
             str(self.reason[i]),
             self.X_PO[i].copy(),
+            None if self.read_time is None or np.isnan(self.read_time[i])
+            else float(self.read_time[i]),
         )
 
     def rows_of(self, object_id: str) -> np.ndarray:
@@ -291,6 +307,10 @@ class GraspDatabase:
                 return False
             if not np.array_equal(a, b, equal_nan=a.dtype.kind == "f"):
                 return False
+        if (self.read_time is None) != (other.read_time is None) or (
+                self.read_time is not None
+                and not np.array_equal(self.read_time, other.read_time, equal_nan=True)):
+            return False
         return not metadata or self.metadata == other.metadata
 
     def model_mismatch(self, expected: dict[str, str]) -> str | None:
@@ -316,6 +336,8 @@ class GraspDatabase:
         }
         for name in ARRAY_FIELDS:
             arrays[name] = np.asarray(getattr(self, name))
+        if self.read_time is not None:
+            arrays["read_time"] = np.asarray(self.read_time, dtype=float)
         arrays["reason"] = arrays["reason"].astype(str)
         arrays["status"] = arrays["status"].astype(str)
         try:
@@ -327,8 +349,10 @@ class GraspDatabase:
 
     def _check_shapes(self) -> None:
         n = len(self)
-        for name in ARRAY_FIELDS:
-            kind, shape = FIELDS[name]
+        for name in (*ARRAY_FIELDS, *OPTIONAL_FIELDS):
+            if getattr(self, name) is None:  # only an optional field may be None
+                continue
+            kind, shape = {**FIELDS, **OPTIONAL_FIELDS}[name]
             want = tuple(n if s == _N else s for s in shape)
             a = np.asarray(getattr(self, name))
             if a.shape != want or a.dtype.kind != kind:
@@ -498,7 +522,7 @@ def _read_npz(path: Path) -> dict[str, np.ndarray]:
                     f"{path}: not a grasp database, or damaged: "
                     f"missing field(s) {', '.join(missing)}"
                 )
-            return {k: npz[k] for k in FIELDS}
+            return {k: npz[k] for k in (*FIELDS, *OPTIONAL_FIELDS) if k in npz.files}
     except GraspDatabaseError:
         raise
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, KeyError) as e:
@@ -558,8 +582,10 @@ def _json_type(value: Any) -> str:
 def _from_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> GraspDatabase:
     n = int(arrays["object_index"].shape[0]) if arrays["object_index"].ndim == 1 else -1
     m = int(arrays["objects"].shape[0]) if arrays["objects"].ndim == 1 else -1
-    for name, (kind, shape) in FIELDS.items():
+    for name, (kind, shape) in {**FIELDS, **OPTIONAL_FIELDS}.items():
         want = tuple(n if s == _N else m if s == _M else s for s in shape)
+        if name not in arrays:  # an optional field (the required ones were checked)
+            continue
         a = arrays[name]
         if a.dtype.kind != kind or a.shape != want:
             raise GraspDatabaseError(
@@ -574,4 +600,5 @@ def _from_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]
     bad = sorted(set(arrays["status"].tolist()) - set(GRASP_STATUSES))
     if bad:
         raise GraspDatabaseError(f"{path}: unknown status values {bad}; known: {GRASP_STATUSES}")
-    return GraspDatabase(objects=objects, metadata=meta, **{k: arrays[k] for k in ARRAY_FIELDS})
+    return GraspDatabase(objects=objects, metadata=meta, **{k: arrays[k] for k in ARRAY_FIELDS},
+                         read_time=arrays.get("read_time"))

@@ -216,7 +216,9 @@ def _checked_outcome(object_id: str, pose: GraspPose, outcome: Any) -> GraspOutc
     contacts = FingerContacts(*(arrays[k][0] for k in ("position", "normal", "force", "valid")))
     # The row records the requested pose; the object's actual pose is in X_PO.
     reason = str(outcome.reason)[:MAX_REASON_CHARS]
-    return GraspOutcome(object_id, pose, contacts, outcome.status, reason, arrays["X_PO"][0])
+    read_time = None if outcome.read_time is None else float(outcome.read_time)
+    return GraspOutcome(object_id, pose, contacts, outcome.status, reason, arrays["X_PO"][0],
+                        read_time)
 
 
 def _failure(object_id: str, pose: GraspPose, error: BaseException) -> GraspOutcome:

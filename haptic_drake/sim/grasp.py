@@ -34,6 +34,7 @@ from haptic_drake.failures import is_simulation_failure
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.hand import GRIP_SIZE, BarrettHandDriver
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
+from haptic_drake.sim.settle import SettleDetector, settled_monitor
 
 
 def smoothstep(s: float) -> tuple[float, float]:
@@ -111,6 +112,8 @@ class GraspDiagram:
     driver: BarrettHandDriver
     sequencer: GraspSequencer
     extractor: ContactExtractor
+    settle: SettleDetector | None = None
+    """Only with the settled read (``config.cycle.settle``)."""
 
 
 def build_grasp_diagram(
@@ -140,11 +143,18 @@ def build_grasp_diagram(
     builder.Connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
     builder.Connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
     builder.ExportOutput(extractor.GetOutputPort("contacts"), "contacts")
+    settle = None
+    if config.cycle.settle is not None:
+        settle = builder.AddNamedSystem("settle_detector", SettleDetector(
+            config.cycle.settle, plant.num_positions(scene.hand), plant.num_velocities(scene.hand),
+            config.scene.plant.time_step))
+        builder.Connect(plant.get_state_output_port(scene.hand), settle.GetInputPort("hand_state"))
+        builder.Connect(extractor.GetOutputPort("contacts"), settle.GetInputPort("contacts"))
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
         )
-    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor)
+    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor, settle)
 
 
 def validate_yaw(yaw_deg: float) -> float:
@@ -213,9 +223,16 @@ class GraspRunner:
         validate_yaw(pose.yaw_deg)
         start = time.perf_counter()
         self._reset(pose)
+        settle = self.parts.settle
+        read_time = None
         try:
+            if settle is not None:  # AdvanceTo ends at the settled read, read_time at the latest
+                self.simulator.set_monitor(settled_monitor(settle))
             self.simulator.Initialize()
             self.simulator.AdvanceTo(self.config.cycle.read_time)
+            if settle is not None:
+                self.simulator.clear_monitor()
+                read_time = self.simulator.get_context().get_time()
             contacts, X_PO = self.read_contacts()
             plant = self.parts.scene.plant
             self.last_read_positions = plant.GetPositions(
@@ -230,8 +247,9 @@ class GraspRunner:
         finally:
             self.last_wall_time = time.perf_counter() - start
         if contacts.num_valid == 3:
-            return GraspOutcome(self.object_id, pose, contacts, "ok", "", X_PO)
+            return GraspOutcome(self.object_id, pose, contacts, "ok", "", X_PO, read_time)
         missing = [FINGER_NAMES[i] for i in range(3) if not contacts.valid[i]]
         return GraspOutcome(
-            self.object_id, pose, contacts, "no_contact", "no contact on " + ", ".join(missing), X_PO
+            self.object_id, pose, contacts, "no_contact", "no contact on " + ", ".join(missing),
+            X_PO, read_time,
         )

@@ -1,0 +1,111 @@
+"""The settled read (``cycle.settle``): the detector's rule, the grasp that stops at it,
+and its read time in the database."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+
+from haptic_drake.config import GraspConfig, SettleConfig, load_config
+from haptic_drake.contact_types import FingerContacts, GraspPose
+from haptic_drake.data import GraspDatabase, load
+from haptic_drake.data.sweep import default_config_yaml
+from haptic_drake.errors import ConfigError
+from haptic_drake.sim.grasp import GraspRunner
+from haptic_drake.sim.settle import NOT_SETTLED, SettleDetector
+from tests.support.grasp_compare import contact_differences
+
+STEP = 1.0 / 512.0
+
+
+def _detector_run(speed: float, force: float, until: float = 0.5) -> float:
+    """A detector fed a constant hand state (all joints at ``speed``) and constant forces."""
+    config = SettleConfig()
+    builder = DiagramBuilder()
+    detector = builder.AddSystem(SettleDetector(config, 8, 8, STEP))
+    state = builder.AddSystem(ConstantVectorSource(np.r_[np.zeros(8), np.full(8, speed)]))
+    contacts = FingerContacts(np.zeros((3, 3)), np.zeros((3, 3)), np.full(3, force),
+                              np.ones(3, bool))
+    source = builder.AddSystem(ConstantValueSource(AbstractValue.Make(contacts)))
+    builder.Connect(state.get_output_port(), detector.GetInputPort("hand_state"))
+    builder.Connect(source.get_output_port(), detector.GetInputPort("contacts"))
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(until)
+    return detector.settled_time(detector.GetMyContextFromRoot(simulator.get_context()))
+
+
+def test_the_detector_latches_after_the_quiet_checks_and_not_while_a_joint_moves():
+    c = SettleConfig()
+    # earliest: the first quiet check records the forces; `checks` more find them steady.
+    assert _detector_run(0.0, 2.0) == pytest.approx(c.earliest + c.checks * c.check_period)
+    assert _detector_run(2.0 * c.joint_speed, 2.0) == NOT_SETTLED
+
+
+def test_a_check_period_off_the_plant_step_is_one_clear_error():
+    with pytest.raises(ConfigError, match="check_period .* multiple of the plant time_step"):
+        SettleDetector(SettleConfig(check_period=0.003), 8, 8, STEP)
+    with pytest.raises(ConfigError, match="cycle.settle"):
+        load_config(GraspConfig, text="cycle: {settle: {checks: 0}}")
+
+
+def test_the_default_stays_the_fixed_read_and_its_config_text():
+    """The committed databases record the default config's YAML: settle must not enter it."""
+    assert GraspConfig().cycle.settle is None
+    assert "settle" not in default_config_yaml()
+    assert GraspRunner("tuna_can").parts.settle is None
+
+
+@pytest.fixture(scope="module")
+def mug_reads():
+    settled = GraspConfig()
+    settled.cycle.settle = SettleConfig()
+    fixed_runner, settled_runner = GraspRunner("mug"), GraspRunner("mug", settled)
+    pose = GraspPose(yaw_deg=0.0)
+    return (fixed_runner.run(pose, full_cycle=False), settled_runner.run(pose, full_cycle=False),
+            settled_runner)
+
+
+def test_the_settled_read_is_earlier_and_within_the_convergence_bar(mug_reads):
+    fixed, settled, _ = mug_reads
+    assert fixed.read_time is None
+    assert settled.status == fixed.status == "ok"
+    assert 0.5 < settled.read_time < GraspConfig().cycle.read_time
+    shift_mm, turn_deg = contact_differences([fixed], [settled])
+    assert shift_mm.max() < 1.0 and turn_deg.max() < 1.0
+
+
+def test_a_settled_grasp_still_runs_its_whole_cycle(mug_reads):
+    runner = mug_reads[2]
+    outcome = runner.run(GraspPose(yaw_deg=0.0), full_cycle=True)
+    assert outcome.read_time == mug_reads[1].read_time  # the same, deterministic read
+    assert runner.simulator.get_context().get_time() == pytest.approx(
+        runner.config.cycle.duration)
+
+
+def test_the_read_time_goes_into_the_database_and_older_files_still_load(mug_reads, tmp_path):
+    fixed, settled, _ = mug_reads
+    meta = {"pose_set": "ring:1"}
+    db = GraspDatabase.from_outcomes(["025_mug"], [(0, 0, settled)], meta)
+    np.testing.assert_array_equal(db.read_time, [settled.read_time])
+    assert db.outcome(0).read_time == settled.read_time
+    old = GraspDatabase.from_outcomes(["025_mug"], [(0, 0, fixed)], meta)
+    assert old.read_time is None and not old.equals(db, metadata=False)
+    both = GraspDatabase.concatenate(["025_mug"], [old, db], meta)
+    assert np.isnan(both.read_time).sum() == 1
+    for name, d in (("settled", db), ("fixed", old)):
+        d.metadata.update(_provenance())
+        d.save(tmp_path / f"{name}.npz")
+        back = load(tmp_path / f"{name}.npz")
+        assert back.equals(d, metadata=False)  # (save adds the format keys)
+    assert "read_time" not in np.load(tmp_path / "fixed.npz").files  # the format of old files
+
+
+def _provenance() -> dict:
+    from haptic_drake.data import provenance
+    from haptic_drake.data.sweep import drake_grasp
+
+    return provenance.provenance(None, drake_grasp)
