@@ -79,6 +79,7 @@ def main() -> None:
         for n in (int(w) for w in args.workers.split(",")):
             from distributed import Client
 
+            (tmp / f"c{n}").mkdir()
             start = time.perf_counter()
             with real_cluster(tmp / f"c{n}", workers=n) as cluster:
                 up = time.perf_counter() - start
