@@ -90,7 +90,7 @@ def main() -> None:
     print(f"\nrecognition config: method {config.features.method}, likelihood "
           f"{config.likelihood.name}, {config.noise.samples} noisy samples per grasp; "
           f"{args.yaws} yaws per object\n")
-    print("| objects | grasps | table build s | s / grasp | keys | table MB (keys + counts) | "
+    print("| objects | grasps | table build s | build / grasp | keys | table MB (keys + counts) | "
           "peak Python MB while building | Bayes update ms | replay grasp ms (passive) |")
     print("|---|---|---|---|---|---|---|---|---|", flush=True)
     row = int(base.rows_of("025_mug")[0])
