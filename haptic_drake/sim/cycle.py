@@ -176,6 +176,9 @@ class GraspCycler(LeafSystem):
                  approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0):
         super().__init__()
         cycle.validate()
+        if cycle.settle is not None:
+            raise ConfigError("cycle.settle (the settled read) is for the database grasp; the "
+                              "closed loop reads at its fixed schedule: leave cycle.settle null")
         loop.validate(time_step)
         self._timing = LoopTiming(loop, cycle)
         self._approach, self._lift = approach, float(lift)

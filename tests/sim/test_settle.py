@@ -109,3 +109,25 @@ def _provenance() -> dict:
     from haptic_drake.data.sweep import drake_grasp
 
     return provenance.provenance(None, drake_grasp)
+
+
+def test_the_closed_loop_refuses_the_settled_read():
+    """Its cycles follow a fixed period: a settled read it would ignore is one clear error."""
+    from haptic_drake.config import ApproachConfig
+    from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
+
+    cycle = GraspConfig().cycle
+    cycle.settle = SettleConfig()
+    with pytest.raises(ConfigError, match="cycle.settle .* closed loop"):
+        GraspCycler(cycle, LoopCycleConfig(), ApproachConfig(), 0.05)
+
+
+def test_a_settled_sweep_records_its_read_times(tmp_path):
+    from haptic_drake.data import collect
+
+    config = GraspConfig()
+    config.cycle.settle = SettleConfig()
+    db = collect(["tuna_can"], "ring:1", tmp_path / "db.npz", config=config, progress=False)
+    assert db.read_time is not None and 0.5 < db.read_time[0] <= config.cycle.read_time
+    assert "settle:" in db.metadata["config_yaml"]
+    np.testing.assert_array_equal(load(tmp_path / "db.npz").read_time, db.read_time)
