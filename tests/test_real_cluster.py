@@ -88,13 +88,19 @@ def test_a_worker_killed_mid_sweep_leaves_the_sweep_to_the_other(tmp_path):
     config.write_text("synthetic_delay_s: 0.05\nsynthetic_no_contact_fraction: 0.25\n")
     out = tmp_path / "remote.npz"
     with real_cluster(tmp_path) as c:
-        grasps = parts_dir(out) / GRASPS_DIR
+        parts = parts_dir(out)
         killed = threading.Event()
+
+        def finished() -> int:
+            """Grasps saved so far: whole chunks (5 each) and single grasps' files."""
+            with contextlib.suppress(FileNotFoundError):  # files come and go meanwhile
+                return 5 * len(list(parts.glob("*.npz"))) + len(list((parts / GRASPS_DIR).iterdir()))
+            return 0
 
         def kill_when_started() -> None:
             deadline = time.monotonic() + START_TIMEOUT_S
             while time.monotonic() < deadline:
-                if grasps.is_dir() and len(list(grasps.iterdir())) >= 4:
+                if finished() >= 4:
                     c.kill_worker(0)
                     killed.set()
                     return
@@ -106,6 +112,9 @@ def test_a_worker_killed_mid_sweep_leaves_the_sweep_to_the_other(tmp_path):
             remote = collect("mug,tuna_can", "ring:12", out, executor=client.get_executor(),
                              grasp_fn=synthetic_grasp, config=config.read_text(),
                              chunk_size=5, progress=False)
+            deadline = time.monotonic() + STOP_TIMEOUT_S
+            while len(client.scheduler_info()["workers"]) > 1 and time.monotonic() < deadline:
+                time.sleep(0.05)
             survivors = len(client.scheduler_info()["workers"])
         killer.join(STOP_TIMEOUT_S)
         assert killed.is_set(), "the sweep ended before a worker could be killed"
