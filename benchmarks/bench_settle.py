@@ -10,6 +10,7 @@ between the two reads (the convergence bar is 1 mm / 1 deg), and the wall times.
     python benchmarks/bench_settle.py                            # ycb20, yaws 0,90,180,270
     python benchmarks/bench_settle.py --objects mug,foam_brick --yaws 0,45
     python benchmarks/bench_settle.py --joint-speed 0.1 --force-rate 20 --checks 2
+    python benchmarks/bench_settle.py --hold-time 0.125 --yaws 0,180   # fixed read at 0.75 s
 
 Run from the repository root. Prints a Markdown table (copied into benchmarks/README.md
 with the machine, date and load).
@@ -48,12 +49,21 @@ def main() -> None:
     parser.add_argument("--joint-speed", type=float, default=d.joint_speed)
     parser.add_argument("--force-rate", type=float, default=d.force_rate)
     parser.add_argument("--checks", type=int, default=d.checks)
+    parser.add_argument("--hold-time", type=float, default=None,
+                        help="cycle.hold_time of both configs (s; a later fixed read, and the "
+                        "settled read's upper bound)")
     args = parser.parse_args()
     settle = SettleConfig(joint_speed=args.joint_speed, force_rate=args.force_rate,
                           checks=args.checks)
     yaws = [float(y) for y in args.yaws.split(",")]
     rng = random.Random(args.seed)
-    fixed_time = GraspConfig().cycle.read_time
+    def base() -> GraspConfig:
+        c = GraspConfig()
+        if args.hold_time is not None:
+            c.cycle.hold_time = args.hold_time
+        return c
+
+    fixed_time = base().cycle.read_time
     print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, python "
           f"{platform.python_version()}, drake {importlib.metadata.version('drake')}; load "
           f"average {os.getloadavg()[0]:.2f} at start")
@@ -65,9 +75,10 @@ def main() -> None:
     worst = (0.0, 0.0)
     reads: list[float] = []
     for info in resolve_objects(args.objects):
-        settled_config = GraspConfig()
+        settled_config = base()
         settled_config.cycle.settle = settle
-        runners = {"fixed": GraspRunner(info.ycb_id), "settled": GraspRunner(info.ycb_id, settled_config)}
+        runners = {"fixed": GraspRunner(info.ycb_id, base()),
+                   "settled": GraspRunner(info.ycb_id, settled_config)}
         outcomes = {k: [] for k in runners}
         walls = {k: [] for k in runners}
         for yaw in yaws:
