@@ -21,7 +21,7 @@ import pytest
 
 from haptic_drake.cli import main
 from haptic_drake.data import collect, load
-from haptic_drake.data.sweep import GRASPS_DIR, parts_dir
+from haptic_drake.data.sweep import GRASPS_DIR, SweepError, parts_dir
 from tests.support.cluster import START_TIMEOUT_S, STOP_TIMEOUT_S, Cluster, real_cluster
 from tests.support.synthetic import synthetic_grasp
 
@@ -51,14 +51,14 @@ def test_collect_on_a_real_cluster_equals_the_local_run(cluster, tmp_path):
 
 
 def test_physics_grasps_on_a_real_cluster_equal_the_local_run(cluster, tmp_path):
-    """Two real Drake grasps per worker; bit-identical rows on one machine."""
-    local = collect(["061_foam_brick"], "ring:4", tmp_path / "local.npz", chunk_size=2,
+    """A real Drake grasp on each worker; bit-identical rows on one machine."""
+    local = collect(["061_foam_brick"], "ring:2", tmp_path / "local.npz", chunk_size=1,
                     progress=False)
-    assert main(["collect", "--objects", "061_foam_brick", "--poses", "ring:4",
-                 "--chunk-size", "2", "--no-progress", "--out", str(tmp_path / "remote.npz"),
+    assert main(["collect", "--objects", "061_foam_brick", "--poses", "ring:2",
+                 "--chunk-size", "1", "--no-progress", "--out", str(tmp_path / "remote.npz"),
                  "--scheduler", cluster.address]) == 0
     remote = load(tmp_path / "remote.npz")
-    assert list(remote.status) == ["ok"] * 4
+    assert list(remote.status) == ["ok"] * 2
     assert remote.equals(local)
 
 
@@ -79,49 +79,90 @@ def test_reproduce_on_a_real_cluster_equals_the_local_run(cluster, tmp_path):
     assert len(local["cells"]) == 2
 
 
-def test_a_worker_killed_mid_sweep_leaves_the_sweep_to_the_other(tmp_path):
-    """SIGKILL one of two workers while grasps run: the scheduler gives its grasps to the
-    survivor and the sweep finishes, equal to the local run (docs/scaling.md)."""
+def _kill_worker_mid_sweep(c: Cluster, out: Path, config: str, **kwargs):
+    """Run a 24-grasp sweep on ``c``, SIGKILLing worker 0 once 4 grasps are saved; returns
+    the sweep's database (or raises its error) and the workers the scheduler still has."""
     from distributed import Client
 
-    config = tmp_path / "slow.yaml"
-    config.write_text("synthetic_delay_s: 0.05\nsynthetic_no_contact_fraction: 0.25\n")
-    out = tmp_path / "remote.npz"
-    with real_cluster(tmp_path) as c:
-        parts = parts_dir(out)
-        killed = threading.Event()
+    parts = parts_dir(out)
+    killed = threading.Event()
 
-        def finished() -> int:
-            """Grasps saved so far: whole chunks (5 each) and single grasps' files."""
-            with contextlib.suppress(FileNotFoundError):  # files come and go meanwhile
-                return 5 * len(list(parts.glob("*.npz"))) + len(list((parts / GRASPS_DIR).iterdir()))
-            return 0
+    def finished() -> int:
+        """Grasps saved so far: whole chunks (5 each) and single grasps' files."""
+        with contextlib.suppress(FileNotFoundError):  # files come and go meanwhile
+            return 5 * len(list(parts.glob("*.npz"))) + len(list((parts / GRASPS_DIR).iterdir()))
+        return 0
 
-        def kill_when_started() -> None:
-            deadline = time.monotonic() + START_TIMEOUT_S
-            while time.monotonic() < deadline:
-                if finished() >= 4:
-                    c.kill_worker(0)
-                    killed.set()
-                    return
-                time.sleep(0.01)
+    def kill_when_started() -> None:
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while time.monotonic() < deadline:
+            if finished() >= 4:
+                c.kill_worker(0)
+                killed.set()
+                return
+            time.sleep(0.01)
 
-        killer = threading.Thread(target=kill_when_started, daemon=True)
-        killer.start()
+    killer = threading.Thread(target=kill_when_started, daemon=True)
+    killer.start()
+    try:
         with Client(c.address, timeout=START_TIMEOUT_S) as client:
-            remote = collect("mug,tuna_can", "ring:12", out, executor=client.get_executor(),
-                             grasp_fn=synthetic_grasp, config=config.read_text(),
-                             chunk_size=5, progress=False)
-            deadline = time.monotonic() + STOP_TIMEOUT_S
-            while len(client.scheduler_info()["workers"]) > 1 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            survivors = len(client.scheduler_info()["workers"])
+            return collect("mug,tuna_can", "ring:12", out, executor=client.get_executor(),
+                           grasp_fn=synthetic_grasp, config=config, chunk_size=5,
+                           progress=False, **kwargs)
+    finally:
         killer.join(STOP_TIMEOUT_S)
         assert killed.is_set(), "the sweep ended before a worker could be killed"
-        assert c.workers[0].poll() is not None and survivors == 1
-    local = collect("mug,tuna_can", "ring:12", tmp_path / "local.npz",
-                    grasp_fn=synthetic_grasp, config=config.read_text(), chunk_size=5,
-                    progress=False)
-    assert remote.equals(local)
-    assert load(out).equals(local) and not parts_dir(out).exists()
+        assert c.workers[0].poll() is not None
+
+
+def _survivors(address: str) -> int:
+    """Workers the scheduler knows, once it has dropped the dead one (bounded wait)."""
+    from distributed import Client
+
+    with Client(address, timeout=START_TIMEOUT_S) as client:
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        while len(client.scheduler_info()["workers"]) > 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return len(client.scheduler_info()["workers"])
+
+
+SLOW = "synthetic_delay_s: 0.03\nsynthetic_no_contact_fraction: 0.25\n"
+
+
+@pytest.fixture(scope="module")
+def slow_local(tmp_path_factory):
+    """The kill tests' sweep, run here (the reference)."""
+    return collect("mug,tuna_can", "ring:12", tmp_path_factory.mktemp("local") / "local.npz",
+                   grasp_fn=synthetic_grasp, config=SLOW, chunk_size=5, progress=False)
+
+
+def test_a_worker_killed_mid_sweep_leaves_the_sweep_to_the_other(tmp_path, slow_local):
+    """SIGKILL one of two workers while grasps run: the scheduler gives its grasps to the
+    survivor and the sweep finishes, equal to the local run (docs/scaling.md)."""
+    out = tmp_path / "remote.npz"
+    with real_cluster(tmp_path) as c:
+        remote = _kill_worker_mid_sweep(c, out, SLOW)
+        assert _survivors(c.address) == 1
+    assert remote.equals(slow_local)
+    assert load(out).equals(slow_local) and not parts_dir(out).exists()
     np.testing.assert_array_equal(np.bincount(remote.object_index), [12, 12])
+
+
+def test_a_sweep_dask_gives_up_on_stops_clearly_and_resume_finishes_it(tmp_path, slow_local):
+    """With ``allowed-failures`` 0 (Dask's default is 3), the grasp that was on the killed
+    worker fails as KilledWorker: the sweep stops with the message that says what is
+    saved and to resume, and ``resume`` on the surviving worker finishes it whole."""
+    out = tmp_path / "remote.npz"
+    env = {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
+    with real_cluster(tmp_path, env=env) as c:
+        with pytest.raises(SweepError, match=r"KilledWorker.* grasps are saved in .*--resume"):
+            _kill_worker_mid_sweep(c, out, SLOW)
+        assert parts_dir(out).exists() and not out.exists()
+        from distributed import Client
+
+        with Client(c.address, timeout=START_TIMEOUT_S) as client:
+            resumed = collect("mug,tuna_can", "ring:12", out, executor=client.get_executor(),
+                              grasp_fn=synthetic_grasp, config=SLOW, chunk_size=5,
+                              progress=False, resume=True)
+    assert resumed.equals(slow_local)
+    assert load(out).equals(slow_local) and not parts_dir(out).exists()

@@ -56,11 +56,14 @@ def _stop(process: subprocess.Popen) -> None:
 
 
 @contextlib.contextmanager
-def real_cluster(tmp: Path, workers: int = 2) -> Iterator[Cluster]:
-    """A scheduler on a free port of 127.0.0.1 and ``workers`` single-thread workers."""
+def real_cluster(tmp: Path, workers: int = 2,
+                 env: dict[str, str] | None = None) -> Iterator[Cluster]:
+    """A scheduler on a free port of 127.0.0.1 and ``workers`` single-thread workers;
+    ``env`` adds variables to theirs (Dask reads its config from ``DASK_*`` ones)."""
+    extra = env or {}
     from distributed import Client
 
-    env = {**os.environ, "HAPTIC_TEST_PARENT_PID": str(os.getpid()),
+    env = {**os.environ, **extra, "HAPTIC_TEST_PARENT_PID": str(os.getpid()),
            "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
     common = dict(cwd=ROOT, env=env, start_new_session=True, stdin=subprocess.DEVNULL)
     preload = ["--preload", "tests.support.cluster_preload"]
