@@ -311,6 +311,15 @@ class SettleConfig:
         if self.earliest < 0:
             raise ConfigError("cycle.settle: earliest must be >= 0")
 
+    def validate_step(self, time_step: float) -> None:
+        """The checks must fall on the plant's steps."""
+        for name in ("check_period", "earliest"):
+            value = getattr(self, name)
+            ratio = value / time_step
+            if not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
+                raise ConfigError(f"cycle.settle.{name} {value:g} s must be a multiple of the "
+                                  f"plant time_step {time_step:.9g} s")
+
 
 @dataclass
 class GraspCycleConfig:
@@ -443,6 +452,8 @@ class GraspConfig:
         self.scene.validate()
         self.cycle.validate()
         self.contacts.validate()
+        if self.cycle.settle is not None:
+            self.cycle.settle.validate_step(self.scene.plant.time_step)
 
 
 T = TypeVar("T")

@@ -13,7 +13,6 @@ plant state): while any finger still closes, a check costs a few microseconds.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -22,7 +21,6 @@ from pydrake.systems.framework import Context, DiscreteValues, EventStatus, Leaf
 
 from haptic_drake.config import SettleConfig
 from haptic_drake.contact_types import FingerContacts
-from haptic_drake.errors import ConfigError
 
 _COUNT, _SETTLED, _FORCE = 0, 1, slice(2, 5)
 NOT_SETTLED = -1.0
@@ -49,12 +47,7 @@ class SettleDetector(LeafSystem):
                  time_step: float):
         super().__init__()
         config.validate()
-        for name in ("check_period", "earliest"):
-            value = getattr(config, name)
-            ratio = value / time_step
-            if not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
-                raise ConfigError(f"cycle.settle.{name} {value:g} s must be a multiple of the "
-                                  f"plant time_step {time_step:.9g} s")
+        config.validate_step(time_step)
         self._config, self._nq = config, int(num_positions)
         self._hand_state = self.DeclareVectorInputPort(
             "hand_state", num_positions + num_velocities).get_index()

@@ -50,6 +50,8 @@ def test_a_check_period_off_the_plant_step_is_one_clear_error():
         SettleDetector(SettleConfig(check_period=0.003), 8, 8, STEP)
     with pytest.raises(ConfigError, match="cycle.settle"):
         load_config(GraspConfig, text="cycle: {settle: {checks: 0}}")
+    with pytest.raises(ConfigError, match="check_period .* multiple"):  # before any build
+        load_config(GraspConfig, text="cycle: {settle: {check_period: 0.003}}")
 
 
 def test_the_default_stays_the_fixed_read_and_its_config_text():
