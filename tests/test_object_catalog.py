@@ -30,16 +30,6 @@ from haptic_drake.object_catalog import (
 from tests.support.scan import scan_like_cylinder
 
 
-@pytest.fixture(autouse=True)
-def _no_user_catalogue(monkeypatch):
-    monkeypatch.delenv(catalog.CATALOG_ENV, raising=False)
-    monkeypatch.delenv("HAPTIC_DRAKE_CACHE", raising=False)
-    catalog.forget_catalogs()
-    yield
-    catalog.use_catalog(None)  # use_catalog sets the variable itself: unset it
-    catalog.forget_catalogs()
-
-
 def _catalogue(tmp_path: Path, **fields) -> Path:
     scan = tmp_path / "scans" / "can.stl"
     scan.parent.mkdir(exist_ok=True)

@@ -1,4 +1,4 @@
-"""Issue 16's proof: a scan-like mesh (a triangle soup in millimetres with noise, a hole
+"""A user's own object end to end: a scan-like mesh (a triangle soup in millimetres with noise, a hole
 and an origin far off) goes through ``objects add``, ``objects check``, ``collect`` in
 physics beside a built-in object, and ``identify`` on the replay; its contacts lie on
 the scanned surface, and the database records and checks its model's hashes."""
@@ -6,28 +6,16 @@ the scanned surface, and the database records and checks its model's hashes."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from haptic_drake import catalog
 from haptic_drake.cli import main
 from haptic_drake.data import load
 from haptic_drake.data.database import GraspDatabaseError
 from tests.support.scan import scan_like_cylinder
 
 RADIUS, HEIGHT = 0.035, 0.09
-
-
-@pytest.fixture(autouse=True)
-def _no_user_catalogue(monkeypatch):
-    monkeypatch.delenv(catalog.CATALOG_ENV, raising=False)
-    monkeypatch.delenv("HAPTIC_DRAKE_CACHE", raising=False)
-    catalog.forget_catalogs()
-    yield
-    catalog.use_catalog(None)
-    catalog.forget_catalogs()
 
 
 def _distance_to_cylinder(p_O: np.ndarray) -> np.ndarray:

@@ -16,16 +16,6 @@ from haptic_drake.data.database import GraspDatabaseError
 SYNTHETIC = "tests.support.synthetic:synthetic_grasp"
 
 
-@pytest.fixture(autouse=True)
-def _no_user_catalogue(monkeypatch):
-    monkeypatch.delenv(catalog.CATALOG_ENV, raising=False)
-    monkeypatch.delenv("HAPTIC_DRAKE_CACHE", raising=False)
-    catalog.forget_catalogs()
-    yield
-    catalog.use_catalog(None)
-    catalog.forget_catalogs()
-
-
 def _brick(tmp_path: Path) -> Path:
     mesh = tmp_path / "meshes" / "brick.ply"
     mesh.parent.mkdir(exist_ok=True)
