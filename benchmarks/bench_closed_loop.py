@@ -152,7 +152,7 @@ class BareLoop:
 def timing(objects: str, grasps: int, train: list[Path]) -> None:
     dbs = [load(p, check=False) for p in train]
     config = RecognitionConfig()
-    recognizer, _, yaws = train_recognition(dbs, config, "passive", 0.999)
+    recognizer, _, yaws = train_recognition(dbs, config, "passive")
     cycle = GraspConfig().cycle
     period = LoopTiming(LoopCycleConfig(), cycle).period
     print("Median per grasp, wall s and (CPU s of this process, robust to the machine's "
@@ -233,7 +233,7 @@ def trials(objects: str, seeds: int, between: str, budget: int, threshold: float
     print("|---|---|---|---|---|---|---|")
     totals: dict[str, list] = {}
     for strategy in explorations.split(","):
-        recognizer, predictions, yaws = train_recognition(dbs, config, strategy, threshold)
+        recognizer, predictions, yaws = train_recognition(dbs, config, strategy)
         replays = {name: make_replay(dbs, db, config, strategy, threshold).runner
                    for name, db in (("ring", ring), ("heldout", heldout))}
         for info in resolve_objects(objects):

@@ -75,3 +75,74 @@ def test_test_objects_must_be_known(trained):
     small = Recognizer.train(ring, RecognitionConfig(), seed=0, objects=ring.objects[:2])
     with pytest.raises(HapticDrakeError, match="objects the training lacks: 024_bowl"):
         build_replay_diagram(small, ring)
+
+
+# The names the one-module ``haptic_drake.diagrams`` gave before it was split by role.
+_NAMES_BEFORE_THE_SPLIT = (
+    "BarrettHandDriver CLASSIFY_DELAY ConfigError ContactExtractor ExplorationController "
+    "FingerContacts GRASP_PERIOD GraspConfig GraspCycler GraspScene HapticDrakeError "
+    "LoopCycleConfig ObjectYawSensor PHYSICS_OUTPUTS PHYSICS_SYSTEM_NAMES PPFClassifier "
+    "PhysicsLoopDiagram PhysicsLoopRunner PhysicsSetup PosePredictions RecognitionConfig "
+    "Recognizer RecordedGraspSource ReplayDiagram ReplayRunner ReplaySetup SYSTEM_NAMES "
+    "TrialResult add_grasp_scene build_physics_loop_diagram build_replay_diagram "
+    "identify_from_files identify_in_physics_from_files load_recognition_config "
+    "make_physics_loop make_replay place_object placement pose_ring predict_pose_likelihoods "
+    "resolve_object ring_rows train_recognition turn_lift validate_between validate_seed "
+    "validate_strategy validate_threshold yaw_of"
+).split()
+
+
+def test_every_name_of_the_one_module_still_imports_from_the_package():
+    import importlib
+
+    import haptic_drake.diagrams as diagrams
+
+    assert importlib.util.find_spec("haptic_drake.diagrams").submodule_search_locations
+    missing = [n for n in _NAMES_BEFORE_THE_SPLIT if not hasattr(diagrams, n)]
+    assert missing == []
+    from haptic_drake.cli.identify_files import identify_from_files
+    from haptic_drake.diagrams import identify_from_files as again
+
+    assert again is identify_from_files
+
+
+def test_no_command_line_code_in_the_diagrams_package():
+    import pathlib
+
+    import haptic_drake.diagrams as diagrams
+
+    for path in pathlib.Path(diagrams.__file__).parent.glob("*.py"):
+        text = path.read_text()
+        assert "argparse" not in text and "def identify" not in text, path.name
+
+
+def test_identify_checks_the_threshold_once_and_training_never_sees_it(monkeypatch):
+    import inspect
+
+    import haptic_drake.cli.identify_files as identify_files
+    import haptic_drake.diagrams.replay as replay
+    import haptic_drake.diagrams.training as training
+    import haptic_drake.recognition.config as recognition_config
+    from haptic_drake.recognition.config import validate_threshold
+
+    assert "threshold" not in inspect.signature(training.train_recognition).parameters
+    checked: list[float] = []
+
+    def counting(threshold):
+        checked.append(threshold)
+        validate_threshold(threshold)
+
+    for module in (identify_files, recognition_config, replay, training):
+        if hasattr(module, "validate_threshold"):
+            monkeypatch.setattr(module, "validate_threshold", counting)
+
+    class Built(Exception):
+        pass
+
+    def stop(*args, **kwargs):
+        raise Built
+
+    monkeypatch.setattr(replay, "build_replay_diagram", stop)
+    with pytest.raises(Built):
+        identify_files.identify_from_files("mug", threshold=0.95, budget=1)
+    assert checked.count(0.95) == 1

@@ -78,8 +78,8 @@ def test_both_orders_train_the_same_table_over_every_object():
 @pytest.mark.parametrize("strategy", ["passive", "active"])
 def test_train_recognition_is_order_free_and_takes_the_ring_that_holds_them_all(strategy):
     small, big = _small(), _big()
-    one = train_recognition([small, big], CONFIG, strategy, 0.99)
-    other = train_recognition([big, small], CONFIG, strategy, 0.99)
+    one = train_recognition([small, big], CONFIG, strategy)
+    other = train_recognition([big, small], CONFIG, strategy)
     _tables_equal(one[0], other[0])
     np.testing.assert_array_equal(one[2], other[2])
     if strategy == "active":
@@ -91,8 +91,8 @@ def test_train_recognition_is_order_free_and_takes_the_ring_that_holds_them_all(
 def test_active_needs_one_ring_holding_every_object():
     small, other = _small(), ring_database({GOLF: lambda yaw: (0.02, 0.03)}, 12)
     with pytest.raises(ConfigError, match="needs a ring .* holds every trained object"):
-        train_recognition([small, other], CONFIG, "active", 0.99)
-    recognizer, _, yaws = train_recognition([small, other], CONFIG, "passive", 0.99)
+        train_recognition([small, other], CONFIG, "active")
+    recognizer, _, yaws = train_recognition([small, other], CONFIG, "passive")
     assert set(recognizer.objects) == {TUNA, MUG, GOLF} and len(yaws) == 12
 
 
@@ -171,11 +171,11 @@ def _no_physics(*args, **kwargs):
 
 
 def test_physics_refuses_other_models_before_building_anything(files, monkeypatch):
-    import haptic_drake.diagrams as diagrams
+    import haptic_drake.diagrams.physics as physics
 
     a, _ = files
     _installed_with_a_changed_mug(monkeypatch)
-    monkeypatch.setattr(diagrams, "make_physics_loop", _no_physics)
+    monkeypatch.setattr(physics, "make_physics_loop", _no_physics)
     with pytest.raises(ModelMismatchError, match=r"025_mug \(changed: ycb/025_mug/025_mug.sdf\)"
                                                  r".*--allow-model-mismatch"):
         identify_in_physics_from_files("tuna_can", train=[a], budget=1)
@@ -206,18 +206,18 @@ def _cli(argv: list[str]) -> tuple[int, str, str]:
 
 
 def test_identify_physics_cli_refuses_or_warns(files, monkeypatch):
-    import haptic_drake.diagrams as diagrams
+    import haptic_drake.diagrams.physics as physics
 
     a, _ = files
     _installed_with_a_changed_mug(monkeypatch)
-    monkeypatch.setattr(diagrams, "make_physics_loop", _no_physics)
+    monkeypatch.setattr(physics, "make_physics_loop", _no_physics)
     argv = ["identify", "--physics", "--object", "tuna_can", "--train", str(a), "--json"]
     code, out, err = _cli(argv)
     assert code == 2 and out == ""
     assert err.startswith("haptic-drake: error: ") and err.count("\n") == 1, err
     assert "025_mug" in err and "ycb/025_mug/025_mug.sdf" in err
 
-    monkeypatch.setattr(diagrams, "make_physics_loop", _fake_physics)
+    monkeypatch.setattr(physics, "make_physics_loop", _fake_physics)
     code, out, err = _cli([*argv, "--allow-model-mismatch"])
     assert code == 0
     assert err.startswith("haptic-drake: warning: ") and err.count("\n") == 1, err
@@ -264,10 +264,10 @@ def _stop_at_build(recognizer, object_name, *args, **kwargs):
 
 
 def test_physics_trains_on_the_union_either_order(files, monkeypatch):
-    import haptic_drake.diagrams as diagrams
+    import haptic_drake.diagrams.physics as physics
 
     a, b = files
-    monkeypatch.setattr(diagrams, "build_physics_loop_diagram", _stop_at_build)
+    monkeypatch.setattr(physics, "build_physics_loop_diagram", _stop_at_build)
     trained = []
     for train in ([a, b], [b, a]):
         with pytest.raises(_Built) as built:

@@ -19,7 +19,7 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.measured import identify_measured, read_contacts
-    from haptic_drake.diagrams import load_recognition_config
+    from haptic_drake.recognition.config import load_recognition_config
     from haptic_drake.recognition.config import validate_threshold
     from haptic_drake.recognition.recognizer import Recognizer
 

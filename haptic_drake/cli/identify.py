@@ -109,7 +109,7 @@ def _check_physics_flags(args: argparse.Namespace) -> None:
 
 
 def run_identify(args: argparse.Namespace) -> int:
-    from haptic_drake.diagrams import identify_from_files
+    from haptic_drake.cli.identify_files import identify_from_files
     from haptic_drake.seeds import validate_seed
 
     validate_seed(args.seed, "--seed")
@@ -184,7 +184,7 @@ def format_trial(trial: Any, threshold: float) -> str:
 
 def run_identify_physics(args: argparse.Namespace) -> int:
     """``identify --physics``: the closed loop on the live plant."""
-    from haptic_drake.diagrams import identify_in_physics_from_files
+    from haptic_drake.cli.identify_files import identify_in_physics_from_files
 
     budget = PHYSICS_BUDGET if args.budget is None else args.budget
     between = args.between or "keep"

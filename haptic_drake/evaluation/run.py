@@ -78,7 +78,7 @@ def train_paths(train: Sequence[str], objects: Sequence[str] = ()) -> list[Path]
 
 def resolve_config(opts: Options) -> RecognitionConfig:
     """The base config: a YAML file or the defaults, then the noise flags."""
-    from haptic_drake.diagrams import load_recognition_config
+    from haptic_drake.recognition.config import load_recognition_config
 
     config = opts.base_config or load_recognition_config(opts.config_path)
     noise = config.noise

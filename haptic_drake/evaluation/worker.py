@@ -56,7 +56,7 @@ def _trained(task: TrialTask) -> tuple[Any, Any, Any]:
     """(recognizer, pose predictions or None, yaws), as make_replay trains them."""
     from pydrake.common.yaml import yaml_dump_typed
 
-    from haptic_drake.diagrams import train_recognition
+    from haptic_drake.diagrams.training import train_recognition
 
     predicted = any(c.exploration != "passive" for c in task.cells)
     key = (task.train, yaml_dump_typed(task.config), task.train_seed, predicted)
@@ -65,7 +65,7 @@ def _trained(task: TrialTask) -> tuple[Any, Any, Any]:
         return _TRAINED[key]
     strategy = "active" if predicted else "passive"
     trained = train_recognition([_database(r) for r in task.train], task.config, strategy,
-                                max(task.thresholds), task.train_seed)
+                                train_seed=task.train_seed)
     return _remember(_TRAINED, key, trained)
 
 

@@ -131,3 +131,19 @@ class RecognitionConfig:
 def validate_threshold(threshold: float) -> None:
     if not 0.0 < threshold < 1.0:
         raise ConfigError(f"threshold must be in (0, 1), got {threshold}")
+
+
+def load_recognition_config(path=None, method=None, likelihood=None) -> RecognitionConfig:
+    """A RecognitionConfig from YAML (or the defaults), with method/likelihood overrides,
+    validated: what every verb and example starts from."""
+    from dataclasses import replace
+
+    from haptic_drake.config import load_config
+
+    config = load_config(RecognitionConfig, path=path) if path is not None else RecognitionConfig()
+    if method is not None:
+        config = replace(config, features=replace(config.features, method=method))
+    if likelihood is not None:
+        config = replace(config, likelihood=replace(config.likelihood, name=likelihood))
+    config.validate()
+    return config

@@ -7,7 +7,7 @@ import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from haptic_drake import diagrams
+from haptic_drake.diagrams import replay as diagrams
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.data.replay import RecordedGraspSource
 from haptic_drake.diagrams import ReplayRunner, build_replay_diagram

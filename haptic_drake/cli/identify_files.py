@@ -1,0 +1,117 @@
+"""``identify`` as functions of file names (``identify_from_files``, and
+``identify_in_physics_from_files`` for ``--physics``): every input checked once, up front,
+before any training or physics; then the ready diagrams of :mod:`haptic_drake.diagrams`
+do the work. Also importable from ``haptic_drake.diagrams``, where they used to live."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from haptic_drake.catalog import resolve_object
+from haptic_drake.config import GraspConfig
+from haptic_drake.diagrams import physics as physics_loop
+from haptic_drake.diagrams import replay as replay_loop
+from haptic_drake.diagrams.physics import PhysicsSetup
+from haptic_drake.diagrams.replay import ReplaySetup
+from haptic_drake.diagrams.trial import TrialResult
+from haptic_drake.errors import ConfigError
+from haptic_drake.exploration.strategies import validate_strategy
+from haptic_drake.recognition.config import load_recognition_config, validate_threshold
+from haptic_drake.seeds import validate_seed
+from haptic_drake.sim.placement import validate_between
+
+if TYPE_CHECKING:
+    from pydrake.geometry import Meshcat
+
+
+def identify_from_files(
+    object_name: str, method: str = "PN", exploration: str = "passive",
+    likelihood: str = "votes", threshold: float | None = None, seed: int = 0,
+    budget: int = 500, train: Sequence[str | Path] | None = None,
+    replay: str | Path | None = None, config_path: str | Path | None = None,
+    note: Callable[[str], None] | None = None,
+) -> tuple[TrialResult, ReplaySetup]:
+    """The ``identify`` verb as a function: one trial on recorded grasps, with every
+    input checked before any work (names list their choices). ``replay`` defaults to the
+    first training database that holds the object. Databases made with other model files
+    than the installed ones are replayed all the same: ``note`` (if given) gets one line
+    saying so, and the setup's ``model_mismatch`` holds it."""
+    from haptic_drake.data import load
+    from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.training import model_mismatch
+
+    ycb_id = resolve_object(object_name).ycb_id
+    config = load_recognition_config(config_path, method, likelihood)
+    validate_strategy(exploration)
+    if threshold is not None:  # the config's own was checked with the config
+        validate_threshold(threshold)
+    validate_seed(seed)
+    if budget < 1:
+        raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+    train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
+    train_dbs = [load(p, check=False) for p in train_paths]
+    if replay is not None:
+        replay_path, test_db = Path(replay), load(replay, check=False)
+    else:
+        replay_path, test_db = next(((p, db) for p, db in zip(train_paths, train_dbs)
+                                     if ycb_id in db.objects), (train_paths[0], train_dbs[0]))
+    mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
+    if mismatch is not None and note is not None:
+        note(f"{mismatch}; replaying the recorded grasps as they are")
+    setup = replay_loop.make_replay(train_dbs, test_db, config, exploration, threshold)
+    setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
+                    model_mismatch=mismatch)
+    return setup.runner.run(object_name, seed=seed, budget=budget), setup
+
+
+
+def identify_in_physics_from_files(
+    object_name: str, method: str = "PN", exploration: str = "passive",
+    likelihood: str = "votes", threshold: float | None = None, seed: int = 0,
+    budget: int = 30, train: Sequence[str | Path] | None = None,
+    config_path: str | Path | None = None, between: str = "keep",
+    grasp_config_path: str | Path | None = None, meshcat: Meshcat | None = None,
+    progress: Callable[[int, TrialResult], None] | None = None,
+    allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
+) -> tuple[TrialResult, PhysicsSetup]:
+    """``identify --physics`` as a function: every input checked before any work.
+
+    Live grasps of the installed models against tables trained on grasps of other model
+    files compare two different hands or objects, so training databases whose recorded
+    model hashes differ from the installed files are refused (ModelMismatchError, naming
+    the objects and files) unless ``allow_model_mismatch``; then ``note`` (if given) gets
+    one line and the setup's ``model_mismatch`` holds it."""
+    from haptic_drake.config import load_config
+    from haptic_drake.data import load
+    from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.training import ModelMismatchError, model_mismatch
+
+    resolve_object(object_name)
+    config = load_recognition_config(config_path, method, likelihood)
+    validate_strategy(exploration)
+    if threshold is not None:  # the config's own was checked with the config
+        validate_threshold(threshold)
+    validate_seed(seed)
+    validate_between(between)
+    if budget < 1:
+        raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+    grasp_config = (load_config(GraspConfig, path=grasp_config_path)
+                    if grasp_config_path is not None else None)
+    train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
+    train_dbs = [load(p, check=False) for p in train_paths]
+    mismatch = model_mismatch(zip(map(str, train_paths), train_dbs))
+    if mismatch is not None:
+        if not allow_model_mismatch:
+            raise ModelMismatchError(f"{mismatch} (collect them again for these models, or "
+                                     "pass --allow-model-mismatch to run anyway)")
+        if note is not None:
+            note(f"{mismatch}; running anyway (--allow-model-mismatch)")
+    setup = physics_loop.make_physics_loop(train_dbs, object_name, config, exploration, threshold,
+                              grasp_config=grasp_config, meshcat=meshcat)
+    setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch)
+    result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
+    return result, setup
+

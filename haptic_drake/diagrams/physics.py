@@ -1,0 +1,286 @@
+"""The closed loop in physics and its runner.
+
+``build_physics_loop_diagram`` puts the same PPFClassifier and ExplorationController
+classes in one diagram with the plant: GraspCycler -> hand and wrist -> ContactExtractor
+-> (latched at each read) PPFClassifier -> ExplorationController -> GraspCycler; the
+timing is in :mod:`haptic_drake.sim.cycle` and ``docs/closed_loop.md``.
+:class:`PhysicsLoopRunner` runs it as the replay runner does.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RollPitchYaw
+from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus
+
+from haptic_drake.catalog import resolve_object
+from haptic_drake.config import GraspConfig
+from haptic_drake.contact_types import FingerContacts
+from haptic_drake.diagrams.training import train_recognition
+from haptic_drake.diagrams.trial import TrialResult
+from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.exploration.controller import ExplorationController
+from haptic_drake.exploration.strategies import PosePredictions
+from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.recognizer import Recognizer
+from haptic_drake.seeds import validate_seed
+from haptic_drake.sim.contacts import ContactExtractor
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
+from haptic_drake.sim.hand import BarrettHandDriver
+from haptic_drake.sim.placement import place_object, placement, validate_between
+from haptic_drake.sim.pose_sensor import ObjectYawSensor, yaw_of
+from haptic_drake.sim.scene import GraspScene, add_grasp_scene
+
+PHYSICS_SYSTEM_NAMES = (
+    "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
+    "object_yaw_sensor", "ppf_classifier", "exploration_controller",
+)
+PHYSICS_OUTPUTS = ("belief", "decision", "confidence", "grasp_count", "grasp_yaw")
+CLASSIFY_DELAY = 1.0 / 64.0
+"""The classifier updates this long after each read (s; on the plant's step grid)."""
+
+
+@dataclass(frozen=True)
+class PhysicsLoopDiagram:
+    """The built closed loop and its named systems (the plant, hand and object in ``scene``)."""
+
+    diagram: Diagram
+    scene: GraspScene
+    driver: BarrettHandDriver
+    cycler: GraspCycler
+    extractor: ContactExtractor
+    yaw_sensor: ObjectYawSensor
+    classifier: PPFClassifier
+    controller: ExplorationController
+    config: GraspConfig
+
+
+def build_physics_loop_diagram(
+    recognizer: Recognizer, object_name: str, strategy: str = "passive",
+    predictions: PosePredictions | None = None, threshold: float | None = None,
+    yaws: np.ndarray | None = None, config: GraspConfig | None = None,
+    loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
+) -> PhysicsLoopDiagram:
+    """Plant + scene (hand on the wrist, table, ``object_name``) + BarrettHandDriver +
+    GraspCycler + ContactExtractor + ObjectYawSensor + PPFClassifier +
+    ExplorationController, wired by port name; exports ``belief``, ``decision``,
+    ``confidence``, ``grasp_count`` and ``grasp_yaw``.
+
+    One loop cycle (``cycler.timing.period`` s, latched at ``first_latch``): the object
+    may be put back at its start; the controller chooses ``choose_lead`` later, the cycler
+    latches that yaw ``choose_lead`` after that, turns, grasps, reads; the classifier
+    updates ``CLASSIFY_DELAY`` after the read. Headless unless a Meshcat is given."""
+    config = config or GraspConfig()
+    loop = loop or LoopCycleConfig()
+    config.validate()
+    loop.validate(config.scene.plant.time_step)
+    if yaws is None:
+        yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
+    builder = DiagramBuilder()
+    scene = add_grasp_scene(builder, object_name, config.scene)
+    if scene.object_info.ycb_id not in recognizer.objects:
+        raise HapticDrakeError(f"the training lacks {scene.object_info.ycb_id}")
+    plant = scene.plant
+    driver = builder.AddNamedSystem(
+        "hand_driver", BarrettHandDriver(plant, scene.hand, config.scene.hand)
+    )
+    lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
+    cycler = builder.AddNamedSystem(
+        "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step())
+    )
+    extractor = builder.AddNamedSystem(
+        "contact_extractor", ContactExtractor(plant, scene.hand, scene.object_body, config.contacts)
+    )
+    sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
+    t = cycler.timing
+    classifier = builder.AddNamedSystem("ppf_classifier", PPFClassifier(
+        recognizer, threshold, poll_period=t.period,
+        poll_offset=t.first_latch + t.read + CLASSIFY_DELAY,
+    ))
+    controller = builder.AddNamedSystem("exploration_controller", ExplorationController(
+        strategy, len(recognizer.objects), yaws, predictions,
+        period=t.period, offset=t.first_latch - loop.choose_lead,
+    ))
+    connect = builder.Connect
+    connect(cycler.GetOutputPort("grip"), driver.GetInputPort("grip"))
+    connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
+    connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(scene.hand))
+    connect(cycler.GetOutputPort("wrist_desired_state"),
+            plant.get_desired_state_input_port(scene.wrist))
+    connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
+    connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
+    connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
+    connect(cycler.GetOutputPort("read_contacts"), classifier.GetInputPort("contacts"))
+    connect(cycler.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
+    connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
+    connect(sensor.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    connect(controller.GetOutputPort("grasp_yaw"), cycler.GetInputPort("grasp_yaw"))
+    for port in ("belief", "decision", "confidence"):
+        builder.ExportOutput(classifier.GetOutputPort(port), port)
+    builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")
+    builder.ExportOutput(controller.GetOutputPort("grasp_yaw"), "grasp_yaw")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+        )
+    return PhysicsLoopDiagram(builder.Build(), scene, driver, cycler, extractor, sensor,
+                              classifier, controller, config)
+
+
+def _pose_row(X_WO: Any) -> list[float]:
+    rpy = np.degrees(RollPitchYaw(X_WO.rotation()).vector())
+    return [float(v) for v in (*X_WO.translation(), *rpy)]
+
+
+class PhysicsLoopRunner:
+    """Runs closed-loop trials on one built physics diagram, each from a fresh Context.
+
+    Everything the robot decides (the next yaw, when to stop) is decided in the diagram;
+    the runner only sets the initial state, puts the object back between grasps for
+    ``reset``/``shuffle`` (the world acting, with the hand lifted clear) and records what
+    the Simulator monitor sees. The monitor reads declared state only and ends the run
+    with ``ReachedTermination`` when a belief passes the threshold or the budget is spent.
+    """
+
+    def __init__(self, parts: PhysicsLoopDiagram, realtime_rate: float = 0.0):
+        self.parts = parts
+        self.simulator = Simulator(parts.diagram)
+        self.simulator.set_target_realtime_rate(realtime_rate)
+        self._default = parts.diagram.CreateDefaultContext()
+        self.last_read_positions: np.ndarray | None = None
+        """Plant positions one step after the last read (for a picture of the grasp)."""
+        self.last_read_contacts: FingerContacts | None = None
+
+    @property
+    def object_id(self) -> str:
+        return self.parts.scene.object_info.ycb_id
+
+    def _start(self, seed: int, between: str) -> None:
+        p, scene = self.parts, self.parts.scene
+        root = self.simulator.get_mutable_context()
+        root.SetTimeStateAndParametersFrom(self._default)
+        plant_context = scene.plant.GetMyMutableContextFromRoot(root)
+        spread = np.radians(scene.approach.spread_deg)
+        scene.yaw_joint.set_angle(plant_context, 0.0)
+        scene.approach_joint.set_translation(plant_context, -p.cycler.lift)  # lifted clear
+        for finger in ("F1", "F2"):
+            scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_angle(
+                plant_context, spread)
+        place_object(scene.plant, plant_context, scene.object_body, placement(between, seed, 0))
+        p.driver.set_motor(p.driver.GetMyMutableContextFromRoot(root),
+                           np.array([0.0, 0.0, 0.0, spread]))
+        p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
+        p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
+
+    def run(self, seed: int = 0, budget: int = 30, between: str = "keep",
+            progress: Callable[[int, TrialResult], None] | None = None) -> TrialResult:
+        """Grasp until the belief passes the threshold or ``budget`` grasps are spent;
+        ``seed`` fixes the exploration, the recognition noise and the shuffles;
+        ``progress(grasp, partial result)`` is called after each grasp's update."""
+        if budget < 1:
+            raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        seed = validate_seed(seed)
+        validate_between(between)
+        p, scene = self.parts, self.parts.scene
+        self._start(seed, between)
+        log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
+                               "object": [], "walls": [], "clock": time.perf_counter()}
+
+        def partial(used: int) -> TrialResult:
+            return TrialResult(
+                object=self.object_id, objects=p.classifier.objects, decision=-1,
+                grasps=used, poses_deg=list(log["poses"]), beliefs=list(log["beliefs"]),
+                object_poses=list(log["object"]), wall_times_s=list(log["walls"]),
+            )
+
+        def monitor(root_context: Context) -> EventStatus:
+            cycler_ctx = p.cycler.GetMyContextFromRoot(root_context)
+            latch = p.cycler.latch_time(cycler_ctx)
+            if latch != log["latch"] and latch >= 0.0:  # a new cycle: the object as placed
+                log["latch"] = latch
+                X_WO = scene.plant.GetFreeBodyPose(
+                    scene.plant.GetMyContextFromRoot(root_context), scene.object_body)
+                log["object"].append(_pose_row(X_WO))
+                yaw = np.degrees(p.cycler.hand_yaw(cycler_ctx) - yaw_of(X_WO)) % 360.0
+                log["poses"].append(float(yaw))
+            read = p.cycler.grasps_read(cycler_ctx)
+            if read > log["read"]:
+                log["read"] = read
+                plant_ctx = scene.plant.GetMyContextFromRoot(root_context)
+                self.last_read_positions = scene.plant.GetPositions(plant_ctx).copy()
+                self.last_read_contacts = p.cycler.GetOutputPort("read_contacts").Eval(cycler_ctx)
+            ctx = p.classifier.GetMyContextFromRoot(root_context)
+            used = p.classifier.grasps_used(ctx)
+            if used > len(log["beliefs"]):
+                now = time.perf_counter()
+                log["walls"].append(now - log["clock"])
+                log["clock"] = now
+                log["beliefs"].append(p.classifier.belief(ctx).tolist())
+                if progress is not None:
+                    progress(used, partial(used))
+                if p.classifier.decision(ctx) >= 0 or used >= budget:
+                    return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
+            return EventStatus.Succeeded()
+
+        self.simulator.set_monitor(monitor)
+        self.simulator.Initialize()
+        period = p.cycler.timing.period
+        try:
+            if between == "keep":
+                self.simulator.AdvanceTo((budget + 1) * period)
+            else:
+                for k in range(1, budget + 1):
+                    status = self.simulator.AdvanceTo(k * period)  # hand lifted, at rest
+                    if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+                        break
+                    root = self.simulator.get_mutable_context()
+                    place_object(scene.plant, scene.plant.GetMyMutableContextFromRoot(root),
+                                 scene.object_body, placement(between, seed, k))
+        finally:
+            self.simulator.clear_monitor()
+        ctx = p.classifier.GetMyContextFromRoot(self.simulator.get_context())
+        used = p.classifier.grasps_used(ctx)
+        return replace(partial(used), decision=p.classifier.decision(ctx),
+                       poses_deg=log["poses"][:used], object_poses=log["object"][:used])
+
+
+@dataclass(frozen=True)
+class PhysicsSetup:
+    """A trained recognizer in a ready physics loop, and what it was made of."""
+
+    runner: PhysicsLoopRunner
+    config: RecognitionConfig
+    strategy: str
+    threshold: float
+    train_paths: tuple[Path, ...] = ()
+    model_mismatch: str | None = None
+    """Which training databases were made with other model files than the installed ones
+    (only with ``allow_model_mismatch``; None: all match)."""
+
+
+def make_physics_loop(
+    train_dbs: Sequence[Any], object_name: str, config: RecognitionConfig | None = None,
+    strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
+    grasp_config: GraspConfig | None = None, loop: LoopCycleConfig | None = None,
+    meshcat: Meshcat | None = None,
+) -> PhysicsSetup:
+    """Train as :func:`make_replay` does and build the physics loop on ``object_name``."""
+    config = config or RecognitionConfig()
+    threshold = config.threshold if threshold is None else float(threshold)
+    resolve_object(object_name)
+    recognizer, predictions, yaws = train_recognition(train_dbs, config, strategy,
+                                                      train_seed=train_seed)
+    parts = build_physics_loop_diagram(recognizer, object_name, strategy, predictions,
+                                       threshold, yaws, grasp_config, loop, meshcat)
+    runner = PhysicsLoopRunner(parts, realtime_rate=1.0 if meshcat is not None else 0.0)
+    return PhysicsSetup(runner, config, strategy, threshold)

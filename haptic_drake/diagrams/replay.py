@@ -1,0 +1,166 @@
+"""The replay loop (the paper's protocol) and its runner.
+
+``build_replay_diagram`` wires RecordedGraspSource -> PPFClassifier -> ExplorationController
+-> back to the source, with no plant: one grasp per ``GRASP_PERIOD`` of simulated time,
+in three phases (controller chooses at 0, the source grasps at 1/4, the classifier
+updates at 1/2). :class:`ReplayRunner` builds it once and re-runs it from fresh Contexts,
+so 100 trials do not rebuild anything; a Simulator monitor that reads declared state only
+ends each run when the belief passes the threshold or the budget is spent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus
+
+from haptic_drake.catalog import resolve_object
+from haptic_drake.data.replay import RecordedGraspSource
+from haptic_drake.diagrams.training import train_recognition
+from haptic_drake.diagrams.trial import TrialResult
+from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.exploration.controller import ExplorationController
+from haptic_drake.exploration.strategies import PosePredictions
+from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.recognizer import Recognizer
+from haptic_drake.seeds import validate_seed
+
+GRASP_PERIOD = 1.0
+"""Simulated seconds per replayed grasp (any positive value; replay has no physics)."""
+SYSTEM_NAMES = ("grasp_source", "ppf_classifier", "exploration_controller")
+
+
+@dataclass(frozen=True)
+class ReplayDiagram:
+    """The built replay diagram and its named systems."""
+
+    diagram: Diagram
+    source: RecordedGraspSource
+    classifier: PPFClassifier
+    controller: ExplorationController
+
+
+def build_replay_diagram(
+    recognizer: Recognizer, test_db: Any, strategy: str = "passive",
+    predictions: PosePredictions | None = None, threshold: float | None = None,
+    yaws: np.ndarray | None = None,
+) -> ReplayDiagram:
+    """Source + classifier + controller, wired by port name; exports ``belief``,
+    ``decision`` and ``confidence``. ``yaws`` (rad) are the poses passive draws from
+    (default: the predictions' ring, else a 1-degree ring)."""
+    unknown = [o for o in test_db.objects if o not in recognizer.objects]
+    if unknown:
+        raise HapticDrakeError(
+            f"the test database has objects the training lacks: {', '.join(unknown)}"
+        )
+    if yaws is None:
+        yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
+    builder = DiagramBuilder()
+    source = builder.AddNamedSystem(
+        "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4)
+    )
+    classifier = builder.AddNamedSystem(
+        "ppf_classifier",
+        PPFClassifier(recognizer, threshold, poll_period=GRASP_PERIOD, poll_offset=GRASP_PERIOD / 2),
+    )
+    controller = builder.AddNamedSystem(
+        "exploration_controller",
+        ExplorationController(strategy, len(recognizer.objects), yaws, predictions,
+                              period=GRASP_PERIOD, offset=0.0),
+    )
+    builder.Connect(controller.GetOutputPort("grasp_yaw"), source.GetInputPort("grasp_yaw"))
+    builder.Connect(source.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
+    builder.Connect(source.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
+    builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
+    builder.Connect(source.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    for port in ("belief", "decision", "confidence"):
+        builder.ExportOutput(classifier.GetOutputPort(port), port)
+    return ReplayDiagram(builder.Build(), source, classifier, controller)
+
+
+
+class ReplayRunner:
+    """Runs recognition trials on one built replay diagram (headless, deterministic)."""
+
+    def __init__(self, parts: ReplayDiagram):
+        self.parts = parts
+        self.simulator = Simulator(parts.diagram)
+        self.simulator.set_target_realtime_rate(0.0)
+        self._default = parts.diagram.CreateDefaultContext()
+
+    def run(self, object_name: str, seed: int = 0, budget: int = 500) -> TrialResult:
+        """Grasp ``object_name`` until the belief passes the threshold or ``budget``
+        grasps are spent; ``seed`` fixes the exploration and the recognition noise."""
+        if budget < 1:
+            raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        seed = validate_seed(seed)
+        p = self.parts
+        ycb_id = resolve_object(object_name).ycb_id
+        root = self.simulator.get_mutable_context()
+        root.SetTimeStateAndParametersFrom(self._default)
+        source_ctx = p.source.GetMyMutableContextFromRoot(root)
+        p.source.set_object(source_ctx, ycb_id)
+        p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
+        p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
+        db = p.source.database
+        log: dict[str, list] = {"beliefs": [], "rows": []}
+
+        def monitor(root_context: Context) -> EventStatus:
+            ctx = p.classifier.GetMyContextFromRoot(root_context)
+            used = p.classifier.grasps_used(ctx)
+            if used > len(log["beliefs"]):
+                log["beliefs"].append(p.classifier.belief(ctx).tolist())
+                row = p.source.GetOutputPort("row").Eval(p.source.GetMyContextFromRoot(root_context))
+                log["rows"].append(int(row[0]))
+                if p.classifier.decision(ctx) >= 0 or used >= budget:
+                    return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
+            return EventStatus.Succeeded()
+
+        self.simulator.set_monitor(monitor)
+        self.simulator.Initialize()
+        self.simulator.AdvanceTo((budget + 1) * GRASP_PERIOD)
+        ctx = p.classifier.GetMyContextFromRoot(root)
+        rows = log["rows"]
+        relative = (db.yaw_deg[rows] - db.object_yaw_deg[rows]) % 360.0 if rows else []
+        return TrialResult(
+            object=ycb_id, objects=p.classifier.objects, decision=p.classifier.decision(ctx),
+            grasps=p.classifier.grasps_used(ctx), poses_deg=[float(y) for y in relative],
+            rows=rows, beliefs=log["beliefs"],
+        )
+
+
+@dataclass(frozen=True)
+class ReplaySetup:
+    """A trained recognizer wired into a ready replay runner, and what it was made of."""
+
+    runner: ReplayRunner
+    config: RecognitionConfig
+    strategy: str
+    threshold: float
+    train_paths: tuple[Path, ...] = ()
+    replay_path: Path | None = None
+    model_mismatch: str | None = None
+    """Which databases were made with other model files than the installed ones (None:
+    all match); the replay uses their recorded grasps all the same."""
+
+
+
+def make_replay(
+    train_dbs: Sequence[Any], test_db: Any, config: RecognitionConfig | None = None,
+    strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
+) -> ReplaySetup:
+    """Train on ``train_dbs`` (a table over the union of their objects; pose predictions
+    from the first ring holding them all) and build the replay runner for ``test_db``,
+    which may hold any of those objects."""
+    config = config or RecognitionConfig()
+    threshold = config.threshold if threshold is None else float(threshold)
+    recognizer, predictions, yaws = train_recognition(train_dbs, config, strategy,
+                                                      train_seed=train_seed)
+    parts = build_replay_diagram(recognizer, test_db, strategy, predictions, threshold, yaws)
+    return ReplaySetup(ReplayRunner(parts), config, strategy, threshold)

@@ -1,0 +1,40 @@
+"""What one recognition run gives back, in replay or in physics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """One recognition run: what was grasped, what the belief did, what was decided."""
+
+    object: str
+    objects: tuple[str, ...]
+    decision: int
+    """Index into ``objects``, or -1 when the budget ran out first."""
+    grasps: int
+    poses_deg: list[float] = field(default_factory=list)
+    """Hand yaw of each grasp relative to the object, degrees."""
+    rows: list[int] = field(default_factory=list)
+    """Database row of each grasp."""
+    beliefs: list[list[float]] = field(default_factory=list)
+    """The belief after each grasp (each sums to 1)."""
+    object_poses: list[list[float]] = field(default_factory=list)
+    """Physics only: the object's pose X_WO before each grasp, as [x, y, z] (m) and
+    [roll, pitch, yaw] (deg) about W's axes."""
+    wall_times_s: list[float] = field(default_factory=list)
+    """Physics only: wall-clock seconds from one classifier update to the next (the first
+    from the run's start): one loop cycle per grasp but the first."""
+
+    @property
+    def decided(self) -> bool:
+        return self.decision >= 0
+
+    @property
+    def decided_object(self) -> str | None:
+        return self.objects[self.decision] if self.decided else None
+
+    @property
+    def correct(self) -> bool:
+        return self.decided_object == self.object
