@@ -49,7 +49,8 @@ class RecordedGraspSource(LeafSystem):
         (:meth:`set_object`), so one diagram serves every object.
     """
 
-    def __init__(self, db: Any, period: float = 1.0, offset: float = 0.0):
+    def __init__(self, db: Any, period: float = 1.0, offset: float = 0.0,
+                 object_name: str | None = None):
         super().__init__()
         self._db = db
         self._rows = [np.flatnonzero(db.object_index == k) for k in range(len(db.objects))]
@@ -58,7 +59,9 @@ class RecordedGraspSource(LeafSystem):
         ]
         self._command = self.DeclareVectorInputPort("grasp_yaw", 1)
         self._state = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0]))  # [row, count, yaw]
-        self._object = self.DeclareAbstractParameter(AbstractValue.Make(0))
+        # The default Context replays ``object_name`` (default: the first object).
+        self._object = self.DeclareAbstractParameter(AbstractValue.Make(
+            0 if object_name is None else self._object_index(object_name)))
         deps = {self.discrete_state_ticket(self._state)}
         self.DeclareAbstractOutputPort(
             "contacts", lambda: AbstractValue.Make(FingerContacts()), self._calc_contacts,
@@ -78,6 +81,9 @@ class RecordedGraspSource(LeafSystem):
 
     def set_object(self, context: Context, name: str) -> None:
         """Replay this object (YCB id or alias) in this Context."""
+        self.set_object_index(context, self._object_index(name))
+
+    def _object_index(self, name: str) -> int:
         ycb_id = resolve_object(name).ycb_id
         if ycb_id not in self._db.objects:
             raise HapticDrakeError(
@@ -86,7 +92,7 @@ class RecordedGraspSource(LeafSystem):
         k = self._db.objects.index(ycb_id)
         if self._rows[k].size == 0:
             raise HapticDrakeError(f"the test database has no grasps of {ycb_id}")
-        self.set_object_index(context, k)
+        return k
 
     def set_object_index(self, context: Context, k: int) -> None:
         """Replay ``database.objects[k]`` in this Context, from its first grasp."""

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import Meshcat
 from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus
@@ -26,6 +26,7 @@ from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
+from haptic_drake.diagrams.compose import add_classifier, add_controller
 from haptic_drake.errors import ConfigError, HapticDrakeError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
@@ -34,19 +35,21 @@ from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.contacts import ContactExtractor
-from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
 from haptic_drake.sim.hand import BarrettHandDriver
-from haptic_drake.sim.placement import place_object, placement, validate_between
+from haptic_drake.sim.placement import validate_between
 from haptic_drake.sim.pose_sensor import ObjectYawSensor, yaw_of
-from haptic_drake.sim.scene import GraspScene, add_grasp_scene
-
-PHYSICS_SYSTEM_NAMES = (
-    "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
-    "object_yaw_sensor", "ppf_classifier", "exploration_controller",
+from haptic_drake.sim.scene import GraspScene
+from haptic_drake.sim.station import (
+    CLASSIFY_DELAY,
+    STATION_SYSTEM_NAMES,
+    GraspStation,
+    initialize,
 )
+
+PHYSICS_SYSTEM_NAMES = (*STATION_SYSTEM_NAMES, "ppf_classifier", "exploration_controller")
+"""The loop's leaf systems: the station's, then the recognition side's."""
 PHYSICS_OUTPUTS = ("belief", "decision", "confidence", "grasp_count", "grasp_yaw")
-CLASSIFY_DELAY = 1.0 / 64.0
-"""The classifier updates this long after each read (s; on the plant's step grid)."""
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,8 @@ class PhysicsLoopDiagram:
     classifier: PPFClassifier
     controller: ExplorationController
     config: GraspConfig
+    station: GraspStation | None = None
+    """The sub-diagram holding everything but the classifier and the controller."""
 
 
 def build_physics_loop_diagram(
@@ -70,10 +75,10 @@ def build_physics_loop_diagram(
     yaws: np.ndarray | None = None, config: GraspConfig | None = None,
     loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
 ) -> PhysicsLoopDiagram:
-    """Plant + scene (hand on the wrist, table, ``object_name``) + BarrettHandDriver +
-    GraspCycler + ContactExtractor + ObjectYawSensor + PPFClassifier +
-    ExplorationController, wired by port name; exports ``belief``, ``decision``,
-    ``confidence``, ``grasp_count`` and ``grasp_yaw``.
+    """A :class:`~haptic_drake.sim.station.GraspStation` on ``object_name`` (plant, hand,
+    wrist, table, object, BarrettHandDriver, GraspCycler, ContactExtractor,
+    ObjectYawSensor) + PPFClassifier + ExplorationController, wired by port name; exports
+    ``belief``, ``decision``, ``confidence``, ``grasp_count`` and ``grasp_yaw``.
 
     One loop cycle (``cycler.timing.period`` s, latched at ``first_latch``): the object
     may be put back at its start; the controller chooses ``choose_lead`` later, the cycler
@@ -83,58 +88,19 @@ def build_physics_loop_diagram(
     loop = loop or LoopCycleConfig()
     config.validate()
     loop.validate(config.scene.plant.time_step)
-    if yaws is None:
-        yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
+    if resolve_object(object_name).ycb_id not in recognizer.objects:
+        raise HapticDrakeError(f"the training lacks {resolve_object(object_name).ycb_id}")
     builder = DiagramBuilder()
-    scene = add_grasp_scene(builder, object_name, config.scene)
-    if scene.object_info.ycb_id not in recognizer.objects:
-        raise HapticDrakeError(f"the training lacks {scene.object_info.ycb_id}")
-    plant = scene.plant
-    driver = builder.AddNamedSystem(
-        "hand_driver", BarrettHandDriver(plant, scene.hand, config.scene.hand)
-    )
-    lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
-    cycler = builder.AddNamedSystem(
-        "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step())
-    )
-    extractor = builder.AddNamedSystem(
-        "contact_extractor", ContactExtractor(plant, scene.hand, scene.object_body, config.contacts)
-    )
-    sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
-    t = cycler.timing
-    classifier = builder.AddNamedSystem("ppf_classifier", PPFClassifier(
-        recognizer, threshold, poll_period=t.period,
-        poll_offset=t.first_latch + t.read + CLASSIFY_DELAY,
-    ))
-    controller = builder.AddNamedSystem("exploration_controller", ExplorationController(
-        strategy, len(recognizer.objects), yaws, predictions,
-        period=t.period, offset=t.first_latch - loop.choose_lead,
-    ))
-    connect = builder.Connect
-    connect(cycler.GetOutputPort("grip"), driver.GetInputPort("grip"))
-    connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
-    connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(scene.hand))
-    connect(cycler.GetOutputPort("wrist_desired_state"),
-            plant.get_desired_state_input_port(scene.wrist))
-    connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
-    connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
-    connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
-    connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
-    connect(cycler.GetOutputPort("read_contacts"), classifier.GetInputPort("contacts"))
-    connect(cycler.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
-    connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
-    connect(sensor.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
-    connect(controller.GetOutputPort("grasp_yaw"), cycler.GetInputPort("grasp_yaw"))
+    station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
+    classifier = add_classifier(builder, station, recognizer, threshold)
+    controller = add_controller(builder, station, classifier, strategy, predictions, yaws)
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
-    builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")
+    builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")
     builder.ExportOutput(controller.GetOutputPort("grasp_yaw"), "grasp_yaw")
-    if meshcat is not None:
-        MeshcatVisualizer.AddToBuilder(
-            builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
-        )
-    return PhysicsLoopDiagram(builder.Build(), scene, driver, cycler, extractor, sensor,
-                              classifier, controller, config)
+    return PhysicsLoopDiagram(builder.Build(), station.scene, station.driver, station.cycler,
+                              station.extractor, station.yaw_sensor, classifier, controller,
+                              config, station)
 
 
 def _pose_row(X_WO: Any) -> list[float]:
@@ -166,21 +132,9 @@ class PhysicsLoopRunner:
         return self.parts.scene.object_info.ycb_id
 
     def _start(self, seed: int, between: str) -> None:
-        p, scene = self.parts, self.parts.scene
         root = self.simulator.get_mutable_context()
-        root.SetTimeStateAndParametersFrom(self._default)
-        plant_context = scene.plant.GetMyMutableContextFromRoot(root)
-        spread = np.radians(scene.approach.spread_deg)
-        scene.yaw_joint.set_angle(plant_context, 0.0)
-        scene.approach_joint.set_translation(plant_context, -p.cycler.lift)  # lifted clear
-        for finger in ("F1", "F2"):
-            scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_angle(
-                plant_context, spread)
-        place_object(scene.plant, plant_context, scene.object_body, placement(between, seed, 0))
-        p.driver.set_motor(p.driver.GetMyMutableContextFromRoot(root),
-                           np.array([0.0, 0.0, 0.0, spread]))
-        p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
-        p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
+        root.SetTimeStateAndParametersFrom(self._default)  # the model's start state
+        initialize(self.parts.diagram, root, seed, between)
 
     def run(self, seed: int = 0, budget: int = 30, between: str = "keep",
             progress: Callable[[int, TrialResult], None] | None = None) -> TrialResult:
@@ -191,7 +145,7 @@ class PhysicsLoopRunner:
             raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
         seed = validate_seed(seed)
         validate_between(between)
-        p, scene = self.parts, self.parts.scene
+        p, scene, station = self.parts, self.parts.scene, self.parts.station
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
                                "object": [], "walls": [], "clock": time.perf_counter()}
@@ -243,9 +197,7 @@ class PhysicsLoopRunner:
                     status = self.simulator.AdvanceTo(k * period)  # hand lifted, at rest
                     if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
                         break
-                    root = self.simulator.get_mutable_context()
-                    place_object(scene.plant, scene.plant.GetMyMutableContextFromRoot(root),
-                                 scene.object_body, placement(between, seed, k))
+                    station.place_object(self.simulator.get_mutable_context(), between, seed, k)
         finally:
             self.simulator.clear_monitor()
         ctx = p.classifier.GetMyContextFromRoot(self.simulator.get_context())

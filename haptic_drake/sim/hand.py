@@ -135,7 +135,8 @@ class BarrettHandDriver(LeafSystem):
         the clutch's breakaway torque and the period (its gains are not used here).
     """
 
-    def __init__(self, plant: MultibodyPlant, hand: ModelInstanceIndex, config: HandConfig):
+    def __init__(self, plant: MultibodyPlant, hand: ModelInstanceIndex, config: HandConfig,
+                 initial_motor: np.ndarray | None = None):
         super().__init__()
         if plant.time_step() > 0:
             config.validate(plant.time_step())  # a period on the plant's step grid
@@ -172,7 +173,10 @@ class BarrettHandDriver(LeafSystem):
         self._grip = self.DeclareVectorInputPort("grip", GRIP_SIZE)
         nq = plant.num_positions(hand)
         self._hand_state = self.DeclareVectorInputPort("hand_state", nq + plant.num_velocities(hand))
-        self._state = self.DeclareDiscreteState(np.zeros(14))
+        initial = np.zeros(14)  # the default Context's motors (e.g. the spread already set)
+        if initial_motor is not None:
+            initial[0:4] = initial_motor
+        self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
         self.DeclareVectorOutputPort(
             "desired_state", 2 * len(layout), self._calc_desired,

@@ -163,7 +163,10 @@ def run(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
 def test_diagram_names_ports_and_the_same_classes_as_replay():
     ring, recognizer = trained()
     parts = runner(SURE).parts
-    assert [s.get_name() for s in parts.diagram.GetSystems()] == list(PHYSICS_SYSTEM_NAMES)
+    names = [s.get_name() for s in parts.diagram.GetSystems()]
+    assert names == ["station", "ppf_classifier", "exploration_controller"]
+    leaves = [s.get_name() for s in parts.station.GetSystems()] + names[1:]
+    assert leaves == list(PHYSICS_SYSTEM_NAMES)
     outputs = [parts.diagram.get_output_port(i).get_name()
                for i in range(parts.diagram.num_output_ports())]
     assert outputs == list(PHYSICS_OUTPUTS)

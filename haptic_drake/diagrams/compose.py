@@ -1,0 +1,47 @@
+"""The recognition side on a station: a PPFClassifier and an ExplorationController
+connected to any station's ports (:mod:`haptic_drake.sim.station`) in five ``Connect``
+calls, timed by the station's :class:`~haptic_drake.sim.station.GraspSchedule`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+
+from haptic_drake.exploration.controller import ExplorationController
+from haptic_drake.exploration.strategies import PosePredictions
+from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.recognizer import Recognizer
+
+
+def add_classifier(builder: DiagramBuilder, station: Any, recognizer: Recognizer,
+                   threshold: float | None = None, name: str = "ppf_classifier") -> PPFClassifier:
+    """A PPFClassifier reading ``station``'s ``contacts`` and ``grasp_count``, polling
+    once per grasp just after the read."""
+    s = station.schedule
+    classifier = builder.AddNamedSystem(name, PPFClassifier(
+        recognizer, threshold, poll_period=s.period, poll_offset=s.classify_offset))
+    builder.Connect(station.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
+    builder.Connect(station.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
+    return classifier
+
+
+def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassifier,
+                   strategy: str = "passive", predictions: PosePredictions | None = None,
+                   yaws: np.ndarray | None = None,
+                   name: str = "exploration_controller") -> ExplorationController:
+    """An ExplorationController following ``classifier``'s belief and the station's
+    ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
+    passive draws from (default: the predictions' ring, else a 1-degree ring)."""
+    if yaws is None:
+        yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
+    s = station.schedule
+    controller = builder.AddNamedSystem(name, ExplorationController(
+        strategy, len(classifier.objects), yaws, predictions,
+        period=s.period, offset=s.choose_offset))
+    builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
+    builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    builder.Connect(controller.GetOutputPort("grasp_yaw"),
+                    station.GetInputPort("wrist.yaw_command"))
+    return controller

@@ -1,0 +1,198 @@
+"""The grasp station: everything on the robot's side of the closed loop as one Diagram.
+
+In the manner of ``manipulation``'s ``MakeHardwareStation``: :class:`GraspStation` holds
+the plant and scene graph (hand on the wrist, table, object), the
+:class:`~haptic_drake.sim.hand.BarrettHandDriver`, the
+:class:`~haptic_drake.sim.cycle.GraspCycler`, the
+:class:`~haptic_drake.sim.contacts.ContactExtractor` and the
+:class:`~haptic_drake.sim.pose_sensor.ObjectYawSensor`, and exports dotted port names:
+
+    input  wrist.yaw_command (1)  hand yaw of the next grasp (rad, world), latched per cycle
+    output contacts               FingerContacts latched at each read (palm frame)
+    output grasp_count (1)        grasps read so far
+    output object_yaw (1)         the object's yaw, as a pose sensor on the table gives it
+    output hand.state             the hand's joint positions and velocities (its encoders)
+    output wrist.state            the wrist's yaw and approach and their rates
+
+:class:`ReplayStation` answers the same ports from a grasp database
+(:class:`~haptic_drake.data.replay.RecordedGraspSource`), so a user swaps simulated for
+recorded grasps by changing the line that makes the station. Each station says when its
+grasps happen (:class:`GraspSchedule`): when to choose the next yaw and when a new grasp
+can be read, for the recognition systems' periodic events.
+
+The start state is the model's: the joints' defaults (wrist at yaw 0, lifted ``lift``
+clear of the object, spread at the approach's), the object's default floating pose (its
+nominal pose on the table) and the driver's declared initial motors, so
+``CreateDefaultContext()`` is the start of a run; :func:`initialize` then applies a seed
+(the recognition noise, the exploration, the ``shuffle`` placement).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+
+from haptic_drake.config import GraspConfig
+from haptic_drake.sim.contacts import ContactExtractor
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
+from haptic_drake.sim.hand import BarrettHandDriver
+from haptic_drake.sim.placement import place_object, placement, validate_between
+from haptic_drake.sim.pose_sensor import ObjectYawSensor
+from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
+
+CLASSIFY_DELAY = 1.0 / 64.0
+"""A classifier on a GraspStation updates this long after each read (s; on the plant's
+step grid)."""
+STATION_SYSTEM_NAMES = (
+    "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
+    "object_yaw_sensor",
+)
+STATION_INPUTS = ("wrist.yaw_command",)
+STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state")
+
+
+@dataclass(frozen=True)
+class GraspSchedule:
+    """When a station's grasps happen (s): one grasp per ``period``; the next yaw is best
+    chosen at ``choose_offset`` (mod the period), a new grasp can be read from
+    ``classify_offset`` on."""
+
+    period: float
+    choose_offset: float
+    classify_offset: float
+
+
+class GraspStation(Diagram):
+    """The robot's side of the closed loop on ``object_name`` (see the module doc).
+
+    Parameters: the object (YCB id or alias), the physics and grasp cycle
+    (:class:`GraspConfig`), the loop timing (:class:`LoopCycleConfig`), and a Meshcat to
+    draw in (headless if None). Handles to the parts: ``scene`` (plant, joints, bodies),
+    ``driver``, ``cycler``, ``extractor``, ``yaw_sensor``; ``schedule`` for the
+    recognition systems.
+    """
+
+    def __init__(self, object_name: str, config: GraspConfig | None = None,
+                 loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None):
+        super().__init__()
+        config = config or GraspConfig()
+        loop = loop or LoopCycleConfig()
+        config.validate()
+        loop.validate(config.scene.plant.time_step)
+        builder = DiagramBuilder()
+        scene = add_grasp_scene(builder, object_name, config.scene)
+        plant = scene.plant
+        lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
+        spread = math.radians(scene.approach.spread_deg)
+        # The start state, in the model: yaw 0, lifted clear, fingers spread, object nominal.
+        scene.yaw_joint.set_default_angle(0.0)
+        scene.approach_joint.set_default_translation(-lift)
+        for finger in ("F1", "F2"):
+            plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_default_angle(spread)
+        plant.SetDefaultFloatingBaseBodyPose(scene.object_body, object_pose())
+        driver = builder.AddNamedSystem("hand_driver", BarrettHandDriver(
+            plant, scene.hand, config.scene.hand, initial_motor=np.array([0.0, 0.0, 0.0, spread])))
+        cycler = builder.AddNamedSystem(
+            "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step())
+        )
+        extractor = builder.AddNamedSystem(
+            "contact_extractor",
+            ContactExtractor(plant, scene.hand, scene.object_body, config.contacts),
+        )
+        sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
+        connect = builder.Connect
+        connect(cycler.GetOutputPort("grip"), driver.GetInputPort("grip"))
+        connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
+        connect(driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(scene.hand))
+        connect(cycler.GetOutputPort("wrist_desired_state"),
+                plant.get_desired_state_input_port(scene.wrist))
+        connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
+        connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
+        connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+        connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
+        builder.ExportInput(cycler.GetInputPort("grasp_yaw"), "wrist.yaw_command")
+        builder.ExportOutput(cycler.GetOutputPort("read_contacts"), "contacts")
+        builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")
+        builder.ExportOutput(sensor.GetOutputPort("object_yaw"), "object_yaw")
+        builder.ExportOutput(plant.get_state_output_port(scene.hand), "hand.state")
+        builder.ExportOutput(plant.get_state_output_port(scene.wrist), "wrist.state")
+        if meshcat is not None:
+            MeshcatVisualizer.AddToBuilder(
+                builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+            )
+        builder.BuildInto(self)
+        self.scene: GraspScene = scene
+        self.config, self.loop = config, loop
+        self.driver, self.cycler, self.extractor, self.yaw_sensor = driver, cycler, extractor, sensor
+        t = cycler.timing
+        self.schedule = GraspSchedule(t.period, t.first_latch - loop.choose_lead,
+                                      t.first_latch + t.read + CLASSIFY_DELAY)
+
+    @property
+    def object_id(self) -> str:
+        return self.scene.object_info.ycb_id
+
+    def place_object(self, root_context: Context, between: str, seed: int, grasp: int) -> None:
+        """Put the object where ``between`` puts it before grasp number ``grasp`` (the
+        world acting, with the hand lifted clear); nothing for ``keep`` after the first."""
+        pose = placement(between, seed, grasp)
+        if pose is not None:
+            plant = self.scene.plant
+            place_object(plant, plant.GetMyMutableContextFromRoot(root_context),
+                         self.scene.object_body, pose)
+
+
+class ReplayStation(Diagram):
+    """A grasp database behind a GraspStation's ports (``wrist.yaw_command`` in;
+    ``contacts``, ``grasp_count``, ``object_yaw`` and ``row`` out): the recorded grasp
+    nearest each command, one per ``period`` s. The default Context replays
+    ``object_name``."""
+
+    def __init__(self, db: Any, object_name: str | None = None, period: float = 1.0):
+        from haptic_drake.data.replay import RecordedGraspSource
+
+        super().__init__()
+        builder = DiagramBuilder()
+        source = builder.AddNamedSystem(
+            "grasp_source", RecordedGraspSource(db, period, period / 4, object_name))
+        builder.ExportInput(source.GetInputPort("grasp_yaw"), "wrist.yaw_command")
+        for port in ("contacts", "grasp_count", "object_yaw", "row"):
+            builder.ExportOutput(source.GetOutputPort(port), port)
+        builder.BuildInto(self)
+        self.source = source
+        self.schedule = GraspSchedule(period, 0.0, period / 2)
+
+    def place_object(self, root_context: Context, between: str, seed: int, grasp: int) -> None:
+        """Recorded grasps lie where they were recorded: nothing to place."""
+
+
+def _subsystems(system: Any):
+    yield system
+    if isinstance(system, Diagram):
+        for child in system.GetSystems():
+            yield from _subsystems(child)
+
+
+def initialize(diagram: Diagram, context: Context, seed: int = 0, between: str = "keep") -> None:
+    """Make ``context`` (a root Context of ``diagram``, at its defaults) the start of run
+    ``seed``: every system with a seed (PPFClassifier, ExplorationController) takes it,
+    and every station's object is placed as ``between`` places it before the first grasp
+    (``keep``/``reset``: nominal, the default; ``shuffle``: drawn from the seed).
+
+    The one place a run's start is set, as dm_control's ``initialize_episode``: the
+    physics runner, the examples and a user's own diagram all call it.
+    """
+    from haptic_drake.seeds import validate_seed
+
+    seed = validate_seed(seed)
+    validate_between(between)
+    for system in _subsystems(diagram):
+        if hasattr(system, "set_seed"):
+            system.set_seed(system.GetMyMutableContextFromRoot(context), seed)
+        if isinstance(system, (GraspStation, ReplayStation)):
+            system.place_object(context, between, seed, 0)
