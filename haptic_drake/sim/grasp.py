@@ -123,9 +123,12 @@ def build_grasp_diagram(
     builder = DiagramBuilder()
     scene = add_grasp_scene(builder, object_name, config.scene)
     plant = scene.plant
-    driver = builder.AddNamedSystem(
-        "hand_driver", BarrettHandDriver(plant, scene.hand, config.scene.hand)
-    )
+    spread = math.radians(scene.approach.spread_deg)  # the start state is the model's:
+    for finger in ("F1", "F2"):  # fingers spread, motors open, wrist at yaw 0 and slide 0
+        plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_default_angle(spread)
+    plant.SetDefaultFloatingBaseBodyPose(scene.object_body, object_pose())
+    driver = builder.AddNamedSystem("hand_driver", BarrettHandDriver(
+        plant, scene.hand, config.scene.hand, initial_motor=np.array([0.0, 0.0, 0.0, spread])))
     sequencer = builder.AddNamedSystem("grasp_sequencer", GraspSequencer(config.cycle, scene.approach))
     extractor = builder.AddNamedSystem(
         "contact_extractor",
@@ -145,6 +148,24 @@ def build_grasp_diagram(
             builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
         )
     return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor)
+
+
+def initialize_grasp(parts: GraspDiagram, context: Context, pose: GraspPose,
+                     default: Context | None = None) -> None:
+    """Make ``context`` (a root Context of ``parts.diagram``) the start of one grasp at
+    ``pose``: the defaults (from ``default``, a default Context, if given), then the
+    hand's yaw and the object's placement."""
+    scene = parts.scene
+    if default is not None:
+        context.SetTimeStateAndParametersFrom(default)
+    plant_context = scene.plant.GetMyMutableContextFromRoot(context)
+    yaw = math.radians(pose.yaw_deg)
+    scene.yaw_joint.set_angle(plant_context, yaw)
+    scene.plant.SetFreeBodyPose(
+        plant_context, scene.object_body,
+        object_pose(pose.object_dx, pose.object_dy, pose.object_yaw_deg),
+    )
+    parts.sequencer.start_cycle(parts.sequencer.GetMyMutableContextFromRoot(context), 0.0, yaw)
 
 
 def validate_yaw(yaw_deg: float) -> float:
@@ -176,24 +197,9 @@ class GraspRunner:
         return self.parts.scene.object_info.ycb_id
 
     def _reset(self, pose: GraspPose) -> None:
-        parts, scene = self.parts, self.parts.scene
-        context = self.simulator.get_mutable_context()
-        context.SetTimeStateAndParametersFrom(self._default_context)
-        plant_context = scene.plant.GetMyMutableContextFromRoot(context)
-        yaw = math.radians(pose.yaw_deg)
-        spread = math.radians(scene.approach.spread_deg)
-        scene.yaw_joint.set_angle(plant_context, yaw)
-        scene.approach_joint.set_translation(plant_context, 0.0)
-        for finger in ("F1", "F2"):
-            scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_angle(plant_context, spread)
-        scene.plant.SetFreeBodyPose(
-            plant_context, scene.object_body,
-            object_pose(pose.object_dx, pose.object_dy, pose.object_yaw_deg),
-        )
-        parts.sequencer.start_cycle(parts.sequencer.GetMyMutableContextFromRoot(context), 0.0, yaw)
-        parts.driver.set_motor(
-            parts.driver.GetMyMutableContextFromRoot(context), np.array([0.0, 0.0, 0.0, spread])
-        )
+        """The default Context (the model's start state), then what ``pose`` changes."""
+        initialize_grasp(self.parts, self.simulator.get_mutable_context(), pose,
+                         self._default_context)
 
     def read_contacts(self) -> tuple[FingerContacts, np.ndarray]:
         """Contacts now, and the object's pose X_PO in the palm frame."""
