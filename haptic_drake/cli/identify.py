@@ -49,14 +49,16 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "`db export` layout, or JSON lines ('-': standard input); --object is then "
                    "optional (the object you expect). docs/objects.md")
     p.add_argument("--object", required=False, help="the object in the hand (YCB id or alias)")
-    p.add_argument("--method", default="PN", help=f"features: {', '.join(METHODS)} (default PN)")
-    p.add_argument("--exploration", default="passive",
+    p.add_argument("--method", default=None,
+                   help=f"features: {', '.join(METHODS)} (default PN)")
+    p.add_argument("--exploration", default=None,
                    help=f"next-grasp strategy: {', '.join(STRATEGIES)} (default passive)")
-    p.add_argument("--likelihood", default="votes",
+    p.add_argument("--likelihood", default=None,
                    help=f"P(Z|o): {', '.join(LIKELIHOODS)} (default votes, the paper's)")
     p.add_argument("--threshold", type=float, default=None,
                    help="decide once a belief passes this, in (0, 1) (default 0.99)")
-    p.add_argument("--seed", type=int, default=0, help="seed of exploration and noise (default 0)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of exploration and noise (default 0)")
     p.add_argument("--budget", type=int, default=None,
                    help=f"most grasps to take (default {REPLAY_BUDGET}, with --physics "
                    f"{PHYSICS_BUDGET})")
@@ -70,6 +72,13 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="RecognitionConfig YAML (noise, steps, likelihood options); the "
                    "flags above override it")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--scenario", type=Path, metavar="YAML",
+                   help="a whole run in one file (object, grasp physics and cycle, loop "
+                   "timing, recognition, exploration, between, seed, budget, databases: "
+                   "haptic_drake/scenario.py); the flags given override its fields")
+    p.add_argument("--dump", action="store_true",
+                   help="print the effective scenario (the file, the defaults and the flags "
+                   "given) as YAML and stop")
     live = p.add_argument_group("live grasps in physics")
     live.add_argument("--physics", action="store_true",
                       help="grasp in the closed loop in physics (plant, contact extractor, "
@@ -108,24 +117,67 @@ def _check_physics_flags(args: argparse.Namespace) -> None:
             raise UsageError(f"{flag} needs --physics")
 
 
-def run_identify(args: argparse.Namespace) -> int:
-    from haptic_drake.cli.identify_files import identify_from_files
+def effective_scenario(args: argparse.Namespace) -> Any:
+    """The run ``identify`` makes: ``--scenario`` (or the defaults), each flag given
+    overriding its field (``--config`` the whole recognition section); written back into
+    ``args`` for the rest of the verb. Without ``--scenario`` the flags mean exactly what
+    they meant before there were scenarios."""
+    from dataclasses import replace
+
+    from haptic_drake.recognition.config import load_recognition_config
+    from haptic_drake.scenario import Scenario, load_scenario
     from haptic_drake.seeds import validate_seed
 
-    validate_seed(args.seed, "--seed")
+    if args.seed is not None:
+        validate_seed(args.seed, "--seed")
+    scenario = load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    given = args.scenario is not None
+    recognition = load_recognition_config(
+        args.config, args.method or (None if given else "PN"),
+        args.likelihood or (None if given else "votes"), base=scenario.recognition,
+        threshold=args.threshold)
+    scenario = replace(
+        scenario, recognition=recognition,
+        object=args.object if args.object is not None else scenario.object,
+        exploration=args.exploration or scenario.exploration,
+        between=args.between or scenario.between,
+        seed=args.seed if args.seed is not None else scenario.seed,
+        budget=args.budget if args.budget is not None else scenario.budget,
+        train=[str(t) for t in args.train] if args.train else scenario.train,
+        replay=str(args.replay) if args.replay is not None else scenario.replay,
+    )
+    scenario.validate()
+    args.object, args.seed, args.budget = scenario.object, scenario.seed, scenario.budget
+    args.exploration, args.method = scenario.exploration, recognition.features.method
+    args.likelihood = recognition.likelihood.name
+    if given:
+        args.train = [Path(t) for t in scenario.train] or None
+        args.replay = Path(scenario.replay) if scenario.replay is not None else None
+        args.between = scenario.between if args.physics else args.between
+    return scenario
+
+
+def run_identify(args: argparse.Namespace) -> int:
+    from haptic_drake.cli.identify_files import identify_from_files
+
+    scenario = effective_scenario(args)
+    if args.dump:
+        from haptic_drake.scenario import dump_scenario
+
+        print(dump_scenario(scenario), end="")
+        return 0
     if args.contacts is not None or args.object is None:  # measured contacts
         from haptic_drake.cli.contacts import run_identify_contacts
 
         return run_identify_contacts(args)
     _check_physics_flags(args)
     if args.physics:
-        return run_identify_physics(args)
+        return run_identify_physics(args, scenario)
     args.budget = REPLAY_BUDGET if args.budget is None else args.budget
-    trial, setup = identify_from_files(
-        args.object, method=args.method, exploration=args.exploration,
-        likelihood=args.likelihood, threshold=args.threshold, seed=args.seed,
-        budget=args.budget, train=args.train, replay=args.replay, config_path=args.config,
-        note=_stderr_line("note"),
+    trial, setup = identify_from_files(  # the recognition config as the scenario has it
+        args.object, method=None, exploration=args.exploration, likelihood=None,
+        seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
+        note=_stderr_line("note"), recognition=scenario.recognition,
     )
     if args.json:
         print(json.dumps({
@@ -182,8 +234,11 @@ def format_trial(trial: Any, threshold: float) -> str:
     return "\n".join(lines)
 
 
-def run_identify_physics(args: argparse.Namespace) -> int:
-    """``identify --physics``: the closed loop on the live plant."""
+def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
+    """``identify --physics``: the closed loop on the live plant (``scenario``: the
+    recognition, grasp physics and loop timing; default: the flags')."""
+    if scenario is None:
+        scenario = effective_scenario(args)
     from haptic_drake.cli.identify_files import identify_in_physics_from_files
 
     budget = PHYSICS_BUDGET if args.budget is None else args.budget
@@ -203,11 +258,11 @@ def run_identify_physics(args: argparse.Namespace) -> int:
               file=sys.stderr, flush=True)
 
     trial, setup = identify_in_physics_from_files(
-        args.object, method=args.method, exploration=args.exploration,
-        likelihood=args.likelihood, threshold=args.threshold, seed=args.seed,
-        budget=budget, train=args.train, config_path=args.config, between=between,
-        meshcat=meshcat, progress=None if quiet else progress,
-        allow_model_mismatch=args.allow_model_mismatch, note=_stderr_line("warning"),
+        args.object, method=None, exploration=args.exploration, likelihood=None,
+        seed=args.seed, budget=budget, train=args.train, between=between, meshcat=meshcat,
+        progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
+        note=_stderr_line("warning"), recognition=scenario.recognition,
+        grasp_config=scenario.grasp, loop=scenario.loop,
     )
     if args.json:
         print(json.dumps({

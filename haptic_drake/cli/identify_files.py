@@ -19,8 +19,13 @@ from haptic_drake.diagrams.replay import ReplaySetup
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import validate_strategy
-from haptic_drake.recognition.config import load_recognition_config, validate_threshold
+from haptic_drake.recognition.config import (
+    RecognitionConfig,
+    load_recognition_config,
+    validate_threshold,
+)
 from haptic_drake.seeds import validate_seed
+from haptic_drake.sim.cycle import LoopCycleConfig
 from haptic_drake.sim.placement import validate_between
 
 if TYPE_CHECKING:
@@ -32,19 +37,20 @@ def identify_from_files(
     likelihood: str = "votes", threshold: float | None = None, seed: int = 0,
     budget: int = 500, train: Sequence[str | Path] | None = None,
     replay: str | Path | None = None, config_path: str | Path | None = None,
-    note: Callable[[str], None] | None = None,
+    note: Callable[[str], None] | None = None, recognition: RecognitionConfig | None = None,
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
     input checked before any work (names list their choices). ``replay`` defaults to the
     first training database that holds the object. Databases made with other model files
     than the installed ones are replayed all the same: ``note`` (if given) gets one line
-    saying so, and the setup's ``model_mismatch`` holds it."""
+    saying so, and the setup's ``model_mismatch`` holds it. ``recognition`` (e.g. a
+    scenario's) stands in for the defaults when no ``config_path`` is given."""
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import model_mismatch
 
     ycb_id = resolve_object(object_name).ycb_id
-    config = load_recognition_config(config_path, method, likelihood)
+    config = load_recognition_config(config_path, method, likelihood, base=recognition)
     validate_strategy(exploration)
     if threshold is not None:  # the config's own was checked with the config
         validate_threshold(threshold)
@@ -76,6 +82,8 @@ def identify_in_physics_from_files(
     grasp_config_path: str | Path | None = None, meshcat: Meshcat | None = None,
     progress: Callable[[int, TrialResult], None] | None = None,
     allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
+    recognition: RecognitionConfig | None = None, grasp_config: GraspConfig | None = None,
+    loop: LoopCycleConfig | None = None,
 ) -> tuple[TrialResult, PhysicsSetup]:
     """``identify --physics`` as a function: every input checked before any work.
 
@@ -83,14 +91,16 @@ def identify_in_physics_from_files(
     files compare two different hands or objects, so training databases whose recorded
     model hashes differ from the installed files are refused (ModelMismatchError, naming
     the objects and files) unless ``allow_model_mismatch``; then ``note`` (if given) gets
-    one line and the setup's ``model_mismatch`` holds it."""
+    one line and the setup's ``model_mismatch`` holds it. ``recognition``, ``grasp_config``
+    and ``loop`` (e.g. a scenario's) are used as given (``config_path`` and
+    ``grasp_config_path``, when given, win)."""
     from haptic_drake.config import load_config
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import ModelMismatchError, model_mismatch
 
     resolve_object(object_name)
-    config = load_recognition_config(config_path, method, likelihood)
+    config = load_recognition_config(config_path, method, likelihood, base=recognition)
     validate_strategy(exploration)
     if threshold is not None:  # the config's own was checked with the config
         validate_threshold(threshold)
@@ -98,8 +108,12 @@ def identify_in_physics_from_files(
     validate_between(between)
     if budget < 1:
         raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
-    grasp_config = (load_config(GraspConfig, path=grasp_config_path)
-                    if grasp_config_path is not None else None)
+    if grasp_config_path is not None:
+        grasp_config = load_config(GraspConfig, path=grasp_config_path)
+    elif grasp_config is not None:
+        grasp_config.validate()
+    if loop is not None:
+        loop.validate((grasp_config or GraspConfig()).scene.plant.time_step)
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
     train_dbs = [load(p, check=False) for p in train_paths]
     mismatch = model_mismatch(zip(map(str, train_paths), train_dbs))
@@ -109,8 +123,9 @@ def identify_in_physics_from_files(
                                      "pass --allow-model-mismatch to run anyway)")
         if note is not None:
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
-    setup = physics_loop.make_physics_loop(train_dbs, object_name, config, exploration, threshold,
-                              grasp_config=grasp_config, meshcat=meshcat)
+    setup = physics_loop.make_physics_loop(train_dbs, object_name, config, exploration,
+                                           threshold, grasp_config=grasp_config, loop=loop,
+                                           meshcat=meshcat)
     setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch)
     result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
     return result, setup

@@ -133,17 +133,24 @@ def validate_threshold(threshold: float) -> None:
         raise ConfigError(f"threshold must be in (0, 1), got {threshold}")
 
 
-def load_recognition_config(path=None, method=None, likelihood=None) -> RecognitionConfig:
-    """A RecognitionConfig from YAML (or the defaults), with method/likelihood overrides,
-    validated: what every verb and example starts from."""
+def load_recognition_config(path=None, method=None, likelihood=None, base=None,
+                            threshold=None) -> RecognitionConfig:
+    """A RecognitionConfig from YAML (or ``base``, e.g. a scenario's, else the defaults),
+    with method/likelihood/threshold overrides, validated once: what every verb and
+    example starts from."""
     from dataclasses import replace
 
     from haptic_drake.config import load_config
 
-    config = load_config(RecognitionConfig, path=path) if path is not None else RecognitionConfig()
+    if path is not None:
+        config = load_config(RecognitionConfig, path=path)
+    else:
+        config = base if base is not None else RecognitionConfig()
     if method is not None:
         config = replace(config, features=replace(config.features, method=method))
     if likelihood is not None:
         config = replace(config, likelihood=replace(config.likelihood, name=likelihood))
+    if threshold is not None:
+        config = replace(config, threshold=float(threshold))
     config.validate()
     return config

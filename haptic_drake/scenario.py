@@ -1,0 +1,90 @@
+"""One scenario file: everything a run is made of, in one YAML (``manipulation``'s
+``Scenario`` is the model).
+
+A scenario gathers the config roots a run needs, which had to be combined by hand: the
+scene, physics and grasp cycle (``grasp``: a :class:`~haptic_drake.config.GraspConfig`),
+the closed loop's timing (``loop``: a :class:`~haptic_drake.sim.cycle.LoopCycleConfig`),
+recognition (``recognition``: method, likelihood, noise, threshold: a
+:class:`~haptic_drake.recognition.config.RecognitionConfig`), the exploration, the
+between-grasp placement, the seed, the grasp budget and the databases. Every section is
+the file of its own config as it stands, so existing config files keep working: indent
+one under ``grasp:`` or ``recognition:``. Missing keys keep their defaults.
+
+``identify --scenario FILE`` (with or without ``--physics``), ``collect --scenario`` and
+``reproduce --scenario`` take it; a flag given on the command line overrides its field;
+``--dump`` prints the effective scenario and stops.
+
+No ``from __future__ import annotations`` here: pydrake's YAML reads real field types.
+"""
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import List, Optional
+
+from haptic_drake.config import GraspConfig, dump_config, load_config
+from haptic_drake.config_checks import choice
+from haptic_drake.errors import ConfigError
+from haptic_drake.exploration.strategies import STRATEGIES
+from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.sim.cycle import LoopCycleConfig
+from haptic_drake.sim.placement import BETWEEN
+
+
+def _real_field_types(cls: type) -> None:
+    """pydrake's YAML reads ``dataclasses.fields(cls)[i].type``; a module written with
+    postponed annotations (sim/cycle.py) leaves strings there: resolve them once."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        f.type = hints[f.name]
+
+
+_real_field_types(LoopCycleConfig)
+
+
+@dataclass
+class Scenario:
+    """A whole run, as one YAML file (see the module doc)."""
+
+    object: Optional[str] = None
+    """The object to identify (YCB id or alias); ``identify`` needs it, from here or
+    ``--object``."""
+    objects: Optional[str] = None
+    """``collect``'s object set (default: its own)."""
+    grasp: GraspConfig = field(default_factory=GraspConfig)
+    loop: LoopCycleConfig = field(default_factory=LoopCycleConfig)
+    recognition: RecognitionConfig = field(default_factory=RecognitionConfig)
+    exploration: str = choice("passive", STRATEGIES, "exploration")
+    between: str = choice("keep", BETWEEN, "between")
+    seed: int = 0
+    budget: Optional[int] = None
+    """Most grasps per trial (default: the verb's own)."""
+    train: List[str] = field(default_factory=list)
+    """Training databases (default: the committed ring and jittered ring)."""
+    replay: Optional[str] = None
+    """``identify`` without ``--physics``: the grasps to recognise."""
+
+    def validate(self) -> None:
+        self.grasp.validate()
+        self.loop.validate(self.grasp.scene.plant.time_step)
+        self.recognition.validate()
+        if self.seed < 0:
+            raise ConfigError(f"seed must be >= 0, got {self.seed}")
+        if self.budget is not None and self.budget < 1:
+            raise ConfigError(f"budget must be >= 1 grasp, got {self.budget}")
+        if self.object is not None:
+            from haptic_drake.catalog import resolve_object
+
+            resolve_object(self.object)
+
+
+def load_scenario(path: "str | Path | None" = None, text: "str | None" = None) -> Scenario:
+    """A validated Scenario from a YAML file or text (the defaults if neither); errors
+    name the file and the dotted field."""
+    return load_config(Scenario, path=path, text=text)
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as YAML text that :func:`load_scenario` reads back to the same."""
+    return dump_config(scenario)

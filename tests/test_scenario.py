@@ -1,0 +1,101 @@
+"""One scenario file: loaded and dumped with the project's config loading and checks,
+taken by identify (replay and --physics), flags overriding its fields, --dump."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from haptic_drake.cli import main
+from haptic_drake.errors import ConfigError
+from haptic_drake.scenario import Scenario, dump_scenario, load_scenario
+
+RING = Path(__file__).resolve().parents[1] / "data" / "grasps_ring360.npz"
+SCENARIO = f"""\
+object: mug
+exploration: active
+seed: 3
+budget: 4
+train: [{RING}]
+loop:
+  turn_time: 0.125
+recognition:
+  threshold: 0.95
+  features:
+    method: P
+"""
+
+
+def test_a_scenario_loads_dumps_and_loads_back_the_same():
+    scenario = load_scenario(text=SCENARIO)
+    assert (scenario.object, scenario.seed, scenario.budget) == ("mug", 3, 4)
+    assert scenario.loop.turn_time == 0.125 and scenario.recognition.threshold == 0.95
+    assert scenario.recognition.features.method == "P"
+    text = dump_scenario(scenario)
+    assert dump_scenario(load_scenario(text=text)) == text
+    assert load_scenario().exploration == Scenario().exploration == "passive"
+
+
+@pytest.mark.parametrize("text,field", [
+    ("exploration: bogus", "exploration"),
+    ("between: drop", "between"),
+    ("loop: {turn_time: .nan}", "loop.turn_time"),
+    ("loop: {turn_time: 0.1}", "loop.turn_time"),
+    ("recognition: {threshold: 1.5}", "threshold"),
+    ("budget: 0", "budget"),
+    ("seed: -1", "seed"),
+])
+def test_a_bad_field_is_one_config_error_naming_it(text, field):
+    with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+        load_scenario(text=text)
+
+
+def test_identify_dump_is_the_scenario_with_the_flags_given_over_it(tmp_path, capsys):
+    path = tmp_path / "run.yaml"
+    path.write_text(SCENARIO)
+    assert main(["identify", "--scenario", str(path), "--seed", "5", "--threshold", "0.9",
+                 "--dump"]) == 0
+    dumped = load_scenario(text=capsys.readouterr().out)
+    assert (dumped.seed, dumped.recognition.threshold) == (5, 0.9)  # the flags
+    assert (dumped.exploration, dumped.budget, dumped.loop.turn_time) == ("active", 4, 0.125)
+    assert dumped.recognition.features.method == "P"  # the file's (no --method given)
+
+
+def test_identify_without_a_scenario_dumps_the_flags_as_before(capsys):
+    assert main(["identify", "--object", "mug", "--dump"]) == 0
+    dumped = load_scenario(text=capsys.readouterr().out)
+    assert dumped.recognition.features.method == "PN" and dumped.seed == 0
+    assert dumped.object == "mug"
+
+
+def test_identify_runs_a_scenario(tmp_path, capsys):
+    path = tmp_path / "run.yaml"
+    path.write_text(SCENARIO.replace("exploration: active", "exploration: passive"))
+    code = main(["identify", "--scenario", str(path), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code in (0, 1)
+    assert (out["method"], out["threshold"], out["seed"], out["budget"]) == ("P", 0.95, 3, 4)
+    assert out["train"] == [str(RING)] and out["grasps"] <= 4
+
+
+def test_identify_physics_takes_the_scenarios_physics_and_loop_timing(tmp_path, monkeypatch):
+    import haptic_drake.diagrams.physics as physics
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def capture(train_dbs, object_name, config, strategy, threshold, **kwargs):
+        seen.update(kwargs, config=config, strategy=strategy)
+        raise Stop
+
+    monkeypatch.setattr(physics, "make_physics_loop", capture)
+    path = tmp_path / "run.yaml"
+    path.write_text(SCENARIO + "grasp:\n  cycle:\n    hold_time: 0.125\n")
+    with pytest.raises(Stop):
+        main(["identify", "--physics", "--scenario", str(path)])
+    assert seen["loop"].turn_time == 0.125 and seen["grasp_config"].cycle.hold_time == 0.125
+    assert seen["config"].threshold == 0.95 and seen["strategy"] == "active"
