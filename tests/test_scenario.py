@@ -99,3 +99,36 @@ def test_identify_physics_takes_the_scenarios_physics_and_loop_timing(tmp_path, 
         main(["identify", "--physics", "--scenario", str(path)])
     assert seen["loop"].turn_time == 0.125 and seen["grasp_config"].cycle.hold_time == 0.125
     assert seen["config"].threshold == 0.95 and seen["strategy"] == "active"
+
+
+def test_collect_takes_the_scenarios_grasp_config_and_objects(tmp_path, capsys):
+    from haptic_drake.data import load
+
+    path = tmp_path / "run.yaml"
+    path.write_text("objects: tuna_can\ngrasp:\n  contacts:\n    min_force: 0.25\n")
+    assert main(["collect", "--scenario", str(path), "--dump"]) == 0
+    dumped = load_scenario(text=capsys.readouterr().out)
+    assert dumped.objects == "tuna_can" and dumped.grasp.contacts.min_force == 0.25
+    assert main(["collect", "--scenario", str(path), "--objects", "mug", "--dump"]) == 0
+    assert load_scenario(text=capsys.readouterr().out).objects == "mug"
+    out = tmp_path / "db.npz"
+    assert main(["collect", "--scenario", str(path), "--poses", "ring:2", "--no-progress",
+                 "--grasp-fn", "tests.support.synthetic:synthetic_grasp", "--out", str(out)]) == 0
+    db = load(out, check=False)
+    assert tuple(db.objects) == ("007_tuna_fish_can",) and "min_force: 0.25" in db.metadata["config_yaml"]
+
+
+def test_reproduce_takes_the_scenarios_recognition_seed_and_budget(tmp_path, capsys):
+    path = tmp_path / "run.yaml"
+    path.write_text("seed: 7\nbudget: 9\nrecognition:\n  noise:\n    position_mm: 2.5\n")
+    assert main(["reproduce", "--scenario", str(path), "--budget", "11", "--dump"]) == 0
+    dumped = load_scenario(text=capsys.readouterr().out)
+    assert (dumped.seed, dumped.budget, dumped.recognition.noise.position_mm) == (7, 11, 2.5)
+    from haptic_drake.cli import build_parser
+    from haptic_drake.cli.reproduce import options
+    from haptic_drake.evaluation.run import canonical_command, resolve_config
+
+    opts = options(build_parser().parse_args(["reproduce", "--scenario", str(path)]))
+    assert (opts.first_seed, opts.budget) == (7, 9)
+    assert resolve_config(opts).noise.position_mm == 2.5
+    assert f"--scenario {path}" in canonical_command(opts)

@@ -56,7 +56,7 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_catalog_option(p)
     p.add_argument(
         "--objects",
-        default=DEFAULT_OBJECT_SET,
+        default=None,
         help=f"{OBJECT_SET_HELP} (default: {DEFAULT_OBJECT_SET}; 'all' is kept as another "
         "name for it). Known: " + ", ".join(known_names()),
     )
@@ -68,8 +68,8 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         "object moved and turned) (default: ring:360)",
     )
     p.add_argument(
-        "--out", required=True, type=Path,
-        help="database file to write (.npz); its folder must exist",
+        "--out", type=Path,
+        help="database file to write (.npz); its folder must exist (required but with --dump)",
     )
     p.add_argument(
         "--workers", type=int, default=1, help="local worker processes (default: 1, in-process)"
@@ -114,6 +114,13 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         "directory too, e.g. tests.support.synthetic:synthetic_grasp in a source checkout "
         "for a fast dry run",
     )
+    p.add_argument(
+        "--scenario", type=Path, metavar="YAML",
+        help="a scenario file (haptic_drake/scenario.py): its grasp physics and cycle and its "
+        "object set; --config and --objects override them",
+    )
+    p.add_argument("--dump", action="store_true",
+                   help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_collect)
     return p
@@ -178,14 +185,43 @@ def _dask_executor(address: str) -> tuple[Any, Any]:
     return client, client.get_executor()
 
 
+def _apply_scenario(args: argparse.Namespace) -> tuple[Any, Any]:
+    """The effective scenario (``--scenario`` or the defaults, ``--objects`` and
+    ``--config`` over it) and the config the sweep runs with: ``--config``'s (a
+    GraspConfig, or with ``--grasp-fn`` the file's text as it is), else the scenario's
+    grasp section, else None (the built-in)."""
+    from dataclasses import replace
+
+    from haptic_drake.scenario import Scenario, load_scenario
+
+    scenario = load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    if args.objects is None:
+        args.objects = scenario.objects or DEFAULT_OBJECT_SET
+    scenario = replace(scenario, objects=args.objects)
+    config = scenario.grasp if args.scenario is not None else None
+    if args.config is not None:
+        config = _read_config(args.config, physics=args.grasp_fn is None)
+        if args.grasp_fn is None:
+            scenario = replace(scenario, grasp=config)
+    return scenario, config
+
+
 def run_collect(args: argparse.Namespace) -> int:
     """``collect``: run the sweep; returns the exit code (bad input raises)."""
+    scenario, config = _apply_scenario(args)
+    if args.dump:
+        from haptic_drake.scenario import dump_scenario
+
+        print(dump_scenario(scenario), end="")
+        return 0
+    if args.out is None:
+        raise UsageError("collect needs --out FILE.npz")
     with warnings.catch_warnings():
         warnings.showwarning = _warning
-        return _run_collect(args)
+        return _run_collect(args, config)
 
 
-def _run_collect(args: argparse.Namespace) -> int:
+def _run_collect(args: argparse.Namespace, config: Any = None) -> int:
     import numpy as np
 
     from haptic_drake.data import sweep
@@ -193,9 +229,6 @@ def _run_collect(args: argparse.Namespace) -> int:
     client = None
     try:
         grasp_fn = import_function(args.grasp_fn) if args.grasp_fn else None
-        config = None
-        if args.config is not None:
-            config = _read_config(args.config, physics=grasp_fn is None)
         executor = None
         if args.scheduler:
             client, executor = _dask_executor(args.scheduler)

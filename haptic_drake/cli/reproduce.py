@@ -93,10 +93,10 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--objects", nargs="+", metavar="O",
                    help="objects to test: names or sets (paper5, ycb20), space- or comma-separated "
                    "(default: every object of the test database)")
-    p.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
-                   help="grasps before a trial is a budget-out (default %(default)s, at "
+    p.add_argument("--budget", type=int, default=None,
+                   help=f"grasps before a trial is a budget-out (default {DEFAULT_BUDGET}, at "
                    f"most {MAX_BUDGET:,})")
-    p.add_argument("--seed", type=int, default=0,
+    p.add_argument("--seed", type=int, default=None,
                    help="seed of each object's first trial; trial k uses seed + k (default 0)")
     p.add_argument("--config", type=Path, metavar="YAML",
                    help="RecognitionConfig YAML (steps, likelihood options, noise)")
@@ -111,6 +111,11 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true",
                    help="write summary.json and the CSV tables only (a sweep always draws "
                    "its figure)")
+    p.add_argument("--scenario", type=Path, metavar="YAML",
+                   help="a scenario file (haptic_drake/scenario.py): its recognition, seed, "
+                   "budget and training databases; the flags given override them")
+    p.add_argument("--dump", action="store_true",
+                   help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_reproduce)
     return p
@@ -119,6 +124,7 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
 def options(args: argparse.Namespace) -> Any:
     """The parsed flags as :class:`haptic_drake.evaluation.run.Options` (checked)."""
     from haptic_drake.errors import UsageError
+    from haptic_drake.evaluation.protocol import DEFAULT_BUDGET
     from haptic_drake.evaluation.run import Options
     from haptic_drake.evaluation.sweeps import PAPER_MATCHED_NOISE
 
@@ -128,16 +134,36 @@ def options(args: argparse.Namespace) -> Any:
             raise UsageError("--paper-noise sets the noise: drop --noise-mm/--noise-deg")
         noise_mm, noise_deg = PAPER_MATCHED_NOISE.position_mm, PAPER_MATCHED_NOISE.normal_deg
     defaults = Options()
+    scenario = _scenario(args)
+    base = scenario.recognition if args.scenario is not None and args.config is None else None
     return Options(
-        trials=args.trials, test=args.test, train=tuple(args.train or ()),
+        trials=args.trials, test=args.test, train=tuple(args.train or scenario.train),
         methods=_names(args.methods) or defaults.methods,
         explorations=_names(args.explorations) or defaults.explorations,
         likelihoods=_names(args.likelihoods) or defaults.likelihoods,
         objects=_names(args.objects) or (), noise_mm=noise_mm, noise_deg=noise_deg,
-        config_path=str(args.config) if args.config else None, budget=args.budget,
-        first_seed=args.seed,
+        config_path=str(args.config) if args.config else None,
+        budget=args.budget if args.budget is not None else scenario.budget or DEFAULT_BUDGET,
+        first_seed=args.seed if args.seed is not None else scenario.seed, base_config=base,
+        scenario_path=str(args.scenario) if args.scenario is not None else None,
         note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
     )
+
+
+def _scenario(args: argparse.Namespace) -> Any:
+    from haptic_drake.scenario import Scenario, load_scenario
+
+    return load_scenario(args.scenario) if args.scenario is not None else Scenario()
+
+
+def effective_scenario(args: argparse.Namespace, opts: Any) -> Any:
+    """The scenario this run is: the file (or the defaults) with the flags given."""
+    from dataclasses import replace
+
+    from haptic_drake.evaluation.run import resolve_config
+
+    return replace(_scenario(args), recognition=resolve_config(opts), seed=opts.first_seed,
+                   budget=opts.budget, train=list(opts.train))
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
@@ -145,6 +171,11 @@ def run_reproduce(args: argparse.Namespace) -> int:
     from haptic_drake.fileio import InterruptedAfterWrite
 
     opts = options(args)
+    if args.dump:
+        from haptic_drake.scenario import dump_scenario
+
+        print(dump_scenario(effective_scenario(args, opts)), end="")
+        return 0
     out = args.out or Path("results") / (f"sweep_{args.sweep}" if args.sweep else "reproduce")
     client = executor = None
     try:

@@ -59,6 +59,8 @@ class Options:
     first_seed: int = 0
     thresholds: tuple[float, ...] = THRESHOLDS
     base_config: RecognitionConfig | None = field(default=None, compare=False)
+    scenario_path: str | None = None
+    """The scenario file the run was given (its recognition is ``base_config``)."""
     note: Callable[[str], None] | None = field(default=None, compare=False)
     """Gets one line when the databases were made with other model files than the
     installed ones (the run goes on: it replays recorded grasps)."""
@@ -175,6 +177,8 @@ def check_output_dir(out: Path) -> Path:
 def canonical_command(opts: Options) -> str:
     """The command that regenerates a run's numbers (output and workers left out)."""
     parts = ["haptic-drake reproduce", f"--trials {opts.trials}", f"--test {opts.test}"]
+    if opts.scenario_path:
+        parts.append(f"--scenario {opts.scenario_path}")
     parts += [f"--train {t}" for t in opts.train]
     if opts.config_path:
         parts.append(f"--config {opts.config_path}")
