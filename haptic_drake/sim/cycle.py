@@ -61,10 +61,28 @@ class LoopCycleConfig:
     rise_time: float = 6.0 / 64.0
     clearance: float = 0.01
     """How far the open fingertips stay above the object's top while the hand turns."""
+    place: bool = False
+    """Put the object down before letting go, as a robot does: after the read the hand
+    lowers the object it lifted back onto the support (``place_lower_time``), opens
+    (``place_open_time``) and only then retracts; the loop cycle grows by
+    ``place_lower_time + place_open_time - release_time``. False (the default): the
+    grasp cycle's own release and retreat, which drop the object from where the grasp
+    lifted it (10-20 mm). Measured over 30 ``keep`` grasps of all twenty objects in
+    ``benchmarks/README.md``: it does not make ``keep`` hold, so it stays an option."""
+    place_lower_time: float = 8.0 / 64.0
+    place_open_time: float = 32.0 / 64.0
+    """Long enough for the fingers to open past the object before the hand retracts
+    (they go on opening while it retracts, turns and descends)."""
+    place_margin: float = 0.001
+    """The object is lowered to this far above where it rests (m): a last millimetre of
+    drop rather than pressing it into the support with the stiff wrist."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
-        for name in ("choose_lead", "turn_time", "descend_time", "rise_time"):
+        times = ("choose_lead", "turn_time", "descend_time", "rise_time")
+        if self.place:
+            times += ("place_lower_time", "place_open_time")
+        for name in times:
             value = getattr(self, name)
             ratio = value / time_step
             if value <= 0 or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
@@ -74,6 +92,8 @@ class LoopCycleConfig:
                 )
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
+        if self.place_margin < 0:
+            raise ConfigError(f"loop.place_margin must be >= 0, got {self.place_margin:g} m")
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:
@@ -104,8 +124,17 @@ class LoopTiming:
         return self.grasp_start + self.cycle.read_time
 
     @property
+    def retreat_start(self) -> float:
+        """After the read: the place phase (lower, open) or the cycle's own release."""
+        if not self.loop.place:
+            return self.read + self.cycle.release_time
+        return self.read + self.loop.place_lower_time + self.loop.place_open_time
+
+    @property
     def rise_start(self) -> float:
-        return self.grasp_start + self.cycle.duration
+        if not self.loop.place:
+            return self.grasp_start + self.cycle.duration
+        return self.retreat_start + self.cycle.retreat_time
 
     @property
     def period(self) -> float:
@@ -119,15 +148,41 @@ class LoopTiming:
         return 2.0 * self.loop.choose_lead
 
 
+def place_setpoints(
+    s: float, timing: LoopTiming, approach: ApproachConfig, yaw: float, depth: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The place phase, ``s`` s after the read: still closed, the hand goes ``depth``
+    (m) further along the approach (down, for a top approach) so the object it lifted
+    rests on the support again; then it opens, standing still; then it retracts from
+    there to the cycle's start as the grasp cycle's retreat does."""
+    loop, cycle = timing.loop, timing.cycle
+    standoff = approach.standoff
+    if s < loop.place_lower_time:
+        closed = grip_setpoint(cycle.close_start, cycle, approach)
+        k, dk = smoothstep(s / loop.place_lower_time)
+        return closed, np.array([yaw, standoff + depth * k, 0.0,
+                                 depth * dk / loop.place_lower_time])
+    open_grip = grip_setpoint(cycle.duration, cycle, approach)
+    s -= loop.place_lower_time
+    if s < loop.place_open_time:
+        return open_grip, np.array([yaw, standoff + depth, 0.0, 0.0])
+    k, dk = smoothstep((s - loop.place_open_time) / cycle.retreat_time)
+    reach = standoff + depth
+    return open_grip, np.array([yaw, reach * (1.0 - k), 0.0, -reach * dk / cycle.retreat_time])
+
+
 def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
-    yaw_from: float, yaw_to: float,
+    yaw_from: float, yaw_to: float, place_depth: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
-    the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``."""
+    the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
+    (``place_depth``: how far the place phase lowers the object, m)."""
     loop, cycle = timing.loop, timing.cycle
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     if timing.grasp_start <= u < timing.rise_start:
+        if loop.place and u >= timing.read:
+            return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth)
         return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to)
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
@@ -187,7 +242,11 @@ class GraspCycler(LeafSystem):
         self._cycle = self.DeclareDiscreteState(np.array([-1e6, 0.0, 0.0]))
         self._count = self.DeclareDiscreteState(np.zeros(1))
         self._read = self.DeclareAbstractState(AbstractValue.Make(FingerContacts()))
-        deps = {self.time_ticket(), self.discrete_state_ticket(self._cycle)}
+        # The place phase: how high the object is held (a sensor's), latched at the read.
+        self._height_in = self.DeclareVectorInputPort("object_height", 1)
+        self._place = self.DeclareDiscreteState(np.zeros(1))  # [depth to lower, m]
+        deps = {self.time_ticket(), self.discrete_state_ticket(self._cycle),
+                self.discrete_state_ticket(self._place)}
         self.DeclareVectorOutputPort("grip", GRIP_SIZE, self._calc_grip, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort(
             "wrist_desired_state", 4, self._calc_wrist, prerequisites_of_calc=deps
@@ -199,6 +258,9 @@ class GraspCycler(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(t.period, t.first_latch + t.read, self._read_out)
         self.DeclareForcedDiscreteUpdateEvent(self._latch)
         self.DeclareForcedUnrestrictedUpdateEvent(self._read_out)
+        if loop.place:
+            self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch + t.read,
+                                                    self._latch_place)
 
     @property
     def timing(self) -> LoopTiming:
@@ -231,10 +293,21 @@ class GraspCycler(LeafSystem):
         count = context.get_discrete_state(self._count).get_value()
         state.get_mutable_discrete_state(self._count).SetFromVector(count + 1.0)
 
+    def place_depth(self, context: Context) -> float:
+        """How far this cycle's place phase lowers the object (m)."""
+        return float(context.get_discrete_state(self._place).get_value()[0])
+
+    def _latch_place(self, context: Context, state: DiscreteValues) -> None:
+        # Lowering goes along the approach: only a top approach lowers (unconnected: none).
+        height = float(self._height_in.Eval(context)[0]) if self._height_in.HasValue(context) else 0.0
+        lower = self._approach.direction == "top"
+        depth = max(0.0, height - self._timing.loop.place_margin) if lower else 0.0
+        state.set_value(self._place, np.array([depth]))
+
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         latch, yaw_from, yaw_to = context.get_discrete_state(self._cycle).get_value()
         return loop_setpoints(context.get_time() - latch, self._timing, self._approach,
-                              self._lift, yaw_from, yaw_to)
+                              self._lift, yaw_from, yaw_to, self.place_depth(context))
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])

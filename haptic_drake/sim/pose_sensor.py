@@ -41,3 +41,29 @@ class ObjectYawSensor(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, yaw_of(self._poses.Eval(context)[self._index]))
+
+
+class ObjectHeightSensor(LeafSystem):
+    """How high the object is held above where it rests: the z of its frame in the world
+    (its nominal pose rests at z = 0), as a camera over the table would give it.
+
+    Input ports:
+        body_poses: ``plant.get_body_poses_output_port()``.
+    Output ports:
+        object_height (1): m, for the GraspCycler's place phase (how far to lower a
+            lifted object before opening the hand).
+    Parameters: the object body.
+    """
+
+    def __init__(self, object_body: Body):
+        super().__init__()
+        self._index = int(object_body.index())
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()])
+        )
+        self.DeclareVectorOutputPort(
+            "object_height", 1, self._calc, prerequisites_of_calc={self._poses.ticket()}
+        )
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, float(self._poses.Eval(context)[self._index].translation()[2]))

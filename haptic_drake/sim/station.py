@@ -42,7 +42,7 @@ from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.placement import place_object, placement, validate_between
-from haptic_drake.sim.pose_sensor import ObjectYawSensor
+from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectYawSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 
 CLASSIFY_DELAY = 1.0 / 64.0
@@ -50,7 +50,7 @@ CLASSIFY_DELAY = 1.0 / 64.0
 step grid)."""
 STATION_SYSTEM_NAMES = (
     "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
-    "object_yaw_sensor",
+    "object_yaw_sensor", "object_height_sensor",
 )
 STATION_INPUTS = ("wrist.yaw_command",)
 STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state")
@@ -105,6 +105,8 @@ class GraspStation(Diagram):
             ContactExtractor(plant, scene.hand, scene.object_body, config.contacts),
         )
         sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
+        height = builder.AddNamedSystem("object_height_sensor",
+                                        ObjectHeightSensor(scene.object_body))
         connect = builder.Connect
         connect(cycler.GetOutputPort("grip"), driver.GetInputPort("grip"))
         connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
@@ -115,6 +117,8 @@ class GraspStation(Diagram):
         connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
         connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
         connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
+        connect(plant.get_body_poses_output_port(), height.GetInputPort("body_poses"))
+        connect(height.GetOutputPort("object_height"), cycler.GetInputPort("object_height"))
         builder.ExportInput(cycler.GetInputPort("grasp_yaw"), "wrist.yaw_command")
         builder.ExportOutput(cycler.GetOutputPort("read_contacts"), "contacts")
         builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")

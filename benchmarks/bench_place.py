@@ -1,0 +1,79 @@
+"""``keep`` over a long sequence, with and without the place phase: how far each object
+drifts per grasp and in all, and how many grasps still have three fingers on it.
+
+    nice -n 10 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --place
+    nice -n 10 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --no-place
+
+The GraspStation (plant, hand, driver, GraspCycler, extractor, sensors) with ``keep``
+(nothing puts the object back) and seeded random yaws, ``--grasps`` loop cycles; before
+each grasp the object's pose is taken. Per object: mean drift per grasp (planar mm and
+|yaw| deg between successive grasps), the planar distance from the nominal position
+(mm) and yaw after the last grasp, the largest distance and tilt, and the grasps with
+all three fingers on the object. Prints a Markdown table, one row per object as it
+finishes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+from pydrake.math import RollPitchYaw
+from pydrake.systems.analysis import Simulator
+
+from haptic_drake.catalog import OBJECT_SET_HELP, resolve_objects
+from haptic_drake.sim.cycle import LoopCycleConfig
+from haptic_drake.sim.station import GraspStation
+
+
+def run(object_id: str, grasps: int, place: bool, seed: int = 0) -> tuple[np.ndarray, list[int]]:
+    station = GraspStation(object_id, loop=LoopCycleConfig(place=place))
+    simulator = Simulator(station)
+    simulator.set_target_realtime_rate(0.0)
+    context = simulator.get_mutable_context()  # the default Context: the start state
+    yaw = station.GetInputPort("wrist.yaw_command")
+    plant, body = station.scene.plant, station.scene.object_body
+    period = station.schedule.period
+    rng = np.random.default_rng(seed)
+    poses, valid = [], []
+    for k in range(grasps):
+        X = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context), body)
+        poses.append([*X.translation(), *np.degrees(RollPitchYaw(X.rotation()).vector())])
+        yaw.FixValue(context, [rng.uniform(0.0, 2.0 * np.pi)])
+        simulator.AdvanceTo((k + 1) * period)  # latched, grasped, read, back up
+        valid.append(station.GetOutputPort("contacts").Eval(context).num_valid)
+    X = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context), body)  # after the last
+    poses.append([*X.translation(), *np.degrees(RollPitchYaw(X.rotation()).vector())])
+    return np.array(poses), valid
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--objects", default="paper5", help=OBJECT_SET_HELP)
+    parser.add_argument("--grasps", type=int, default=30)
+    parser.add_argument("--place", action=argparse.BooleanOptionalAction, default=True,
+                        help="with the place phase (loop.place; --no-place: without)")
+    args = parser.parse_args()
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"load {' '.join(f'{x:.1f}' for x in os.getloadavg())}, "
+          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; place {args.place}\n")
+    print("| object | drift per grasp mm / deg | after the last grasp mm / deg | largest mm | "
+          "largest tilt deg | all 3 fingers |")
+    print("|---|---|---|---|---|---|")
+    for info in resolve_objects(args.objects):
+        poses, valid = run(info.ycb_id, args.grasps, args.place)
+        planar = np.hypot(poses[:, 0], poses[:, 1]) * 1000
+        step = np.hypot(*np.diff(poses[:, :2], axis=0).T) * 1000
+        turn = np.abs((np.diff(poses[:, 5]) + 180.0) % 360.0 - 180.0)
+        tilt = np.max(np.abs(poses[:, 3:5]))
+        print(f"| {info.ycb_id} | {step.mean():.1f} / {turn.mean():.1f} | {planar[-1]:.1f} / "
+              f"{poses[-1, 5]:.1f} | {planar.max():.1f} | {tilt:.1f} | "
+              f"{sum(v == 3 for v in valid)}/{len(valid)} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
