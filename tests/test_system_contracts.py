@@ -1,0 +1,335 @@
+"""The contract battery over every LeafSystem of the package (dm_control's
+``domains_test`` is the model): whatever a system computes, a user composing it relies on
+
+- a cloned Context continuing exactly as the original (all state is in the Context),
+- outputs that do not alias state (changing what Eval returned changes nothing),
+- nothing happening when no input changed (no hidden drift at rest),
+- declared prerequisites being enough: after one input (or the state) changes, every
+  output is what a fresh Context with that value gives (no stale cache).
+
+Each case builds one system with two values for each of its inputs; a new LeafSystem
+gets a case here (the last test fails until it has one).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import LeafSystem
+
+import haptic_drake
+from haptic_drake.config import GraspConfig
+from haptic_drake.contact_types import FingerContacts
+from tests.support.tiny_db import two_object_ring
+
+BRICK = "061_foam_brick"
+
+
+def _contacts(offset: float) -> FingerContacts:
+    return FingerContacts(position=np.arange(9.0).reshape(3, 3) * 0.01 + offset,
+                          normal=np.eye(3), force=np.ones(3), valid=np.ones(3, dtype=bool))
+
+
+@dataclass
+class Case:
+    make: Callable[[], LeafSystem]
+    inputs: dict[str, tuple[Any, Any]] = field(default_factory=dict)
+    """Per input port: the value the battery runs with and a changed one."""
+    at_rest: bool = False
+    """With the first values fixed, nothing changes over time (no state drifts)."""
+    run_for: float = 2.0
+
+
+@functools.cache
+def grasped_station() -> tuple[Any, Any]:
+    """A GraspStation run to its first read, for the plant-fed systems' inputs: (station,
+    its context)."""
+    from haptic_drake.sim.station import GraspStation
+
+    station = GraspStation(BRICK)
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [0.4])
+    t = station.cycler.timing
+    simulator.AdvanceTo(t.first_latch + t.read - 1.0 / 64)
+    return station, context
+
+
+def _plant_inputs() -> tuple[Any, Any, Any, Any]:
+    station, context = grasped_station()
+    plant = station.scene.plant
+    plant_context = plant.GetMyContextFromRoot(context)
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    poses = list(plant.get_body_poses_output_port().Eval(plant_context))
+    moved = list(poses)
+    index = int(station.scene.object_body.index())
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    moved[index] = RigidTransform(RollPitchYaw(0.0, 0.0, 0.3), [0.01, 0.0, 0.02]) @ poses[index]
+    return station, results, poses, moved
+
+
+def _driver() -> Case:
+    from haptic_drake.sim.hand import BarrettHandDriver
+
+    station = grasped_station()[0]
+    scene = station.scene
+    n = scene.plant.num_positions(scene.hand) + scene.plant.num_velocities(scene.hand)
+    make = functools.partial(BarrettHandDriver, scene.plant, scene.hand, GraspConfig().scene.hand)
+    return Case(make, {"grip": (np.zeros(4), np.array([1.0, 1.0, 1.0, 0.2])),
+                       "hand_state": (np.zeros(n), np.full(n, 0.1))}, at_rest=True)
+
+
+def _extractor() -> Case:
+    from pydrake.multibody.plant import ContactResults
+
+    from haptic_drake.sim.contacts import ContactExtractor
+
+    station, results, poses, moved = _plant_inputs()
+    scene = station.scene
+    make = functools.partial(ContactExtractor, scene.plant, scene.hand, scene.object_body)
+    return Case(make, {"contact_results": (results, ContactResults()),
+                       "body_poses": (poses, moved)}, at_rest=True)
+
+
+def _yaw_sensor() -> Case:
+    from haptic_drake.sim.pose_sensor import ObjectYawSensor
+
+    station, _, poses, moved = _plant_inputs()
+    return Case(functools.partial(ObjectYawSensor, station.scene.object_body),
+                {"body_poses": (poses, moved)}, at_rest=True)
+
+
+def _height_sensor() -> Case:
+    from haptic_drake.sim.pose_sensor import ObjectHeightSensor
+
+    station, _, poses, moved = _plant_inputs()
+    return Case(functools.partial(ObjectHeightSensor, station.scene.object_body),
+                {"body_poses": (poses, moved)}, at_rest=True)
+
+
+def _sequencer() -> Case:
+    from haptic_drake.sim.grasp import GraspSequencer
+
+    config = GraspConfig()
+    return Case(functools.partial(GraspSequencer, config.cycle, config.scene.approaches[BRICK]),
+                at_rest=True)
+
+
+def _cycler() -> Case:
+    from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
+
+    config = GraspConfig()
+    make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True),
+                             config.scene.approaches[BRICK], 0.05)
+    return Case(make, {"grasp_yaw": ([0.3], [1.2]), "contacts": (_contacts(0.0), _contacts(0.1)),
+                       "object_height": ([0.01], [0.02])}, run_for=3.0)
+
+
+def _replay_source() -> Case:
+    from haptic_drake.data.replay import RecordedGraspSource
+
+    db = two_object_ring()
+    return Case(functools.partial(RecordedGraspSource, db, 1.0, 0.25),
+                {"grasp_yaw": ([0.3], [2.0])})
+
+
+def _measured_source() -> Case:
+    from haptic_drake.data.measured import MeasuredContactSource, MeasuredGrasp
+
+    grasps = [MeasuredGrasp(f"line {k}", _contacts(0.01 * k)) for k in range(3)]
+    return Case(functools.partial(MeasuredContactSource, grasps, 1.0, 0.25))
+
+
+@functools.cache
+def _recognizer():
+    from haptic_drake.recognition import Recognizer
+
+    return Recognizer.train(two_object_ring(), seed=0)
+
+
+def _classifier() -> Case:
+    from haptic_drake.recognition import PPFClassifier
+
+    db = two_object_ring()
+    one = FingerContacts(db.position[3].copy(), db.normal[3].copy(), db.force[3].copy(),
+                         db.valid[3].copy())
+    other = FingerContacts(db.position[40].copy(), db.normal[40].copy(), db.force[40].copy(),
+                           db.valid[40].copy())
+    return Case(functools.partial(PPFClassifier, _recognizer(), 0.99, 1.0, 0.5),
+                {"contacts": (one, other), "grasp_count": ([0.0], [1.0])}, at_rest=True)
+
+
+def _controller() -> Case:
+    from haptic_drake.exploration import ExplorationController
+
+    yaws = np.radians(np.arange(0.0, 360.0, 10.0))
+    return Case(functools.partial(ExplorationController, "passive", 2, yaws, None, 1.0, 0.0),
+                {"belief": ([0.5, 0.5], [0.9, 0.1]), "object_yaw": ([0.0], [0.7])})
+
+
+CASES: dict[str, Callable[[], Case]] = {
+    "BarrettHandDriver": _driver, "ContactExtractor": _extractor,
+    "ObjectYawSensor": _yaw_sensor, "ObjectHeightSensor": _height_sensor,
+    "GraspSequencer": _sequencer, "GraspCycler": _cycler,
+    "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
+    "PPFClassifier": _classifier, "ExplorationController": _controller,
+}
+
+
+# --- comparing what systems hold and give ---------------------------------------------
+
+def _plain(value: Any) -> Any:
+    """A comparable copy: arrays as float arrays, dataclasses as dicts, Drake values by
+    their contents where the battery needs them."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {k: _plain(v) for k, v in vars(value).items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return np.array(value, dtype=float)
+    if isinstance(value, (int, float, np.floating, np.integer, bool, np.bool_)):
+        return float(value)
+    if hasattr(value, "num_hydroelastic_contacts"):  # ContactResults: its sizes
+        return [value.num_hydroelastic_contacts(), value.num_point_pair_contacts()]
+    if hasattr(value, "GetAsMatrix4"):
+        return np.array(value.GetAsMatrix4())
+    return copy.deepcopy(value)
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray):
+        return a.shape == np.shape(b) and bool(np.array_equal(a, b, equal_nan=True))
+    if isinstance(a, float):
+        return a == b or (math.isnan(a) and math.isnan(b))
+    return a == b
+
+
+def _outputs(system: LeafSystem, context: Any) -> dict[str, Any]:
+    return {system.get_output_port(i).get_name(): _plain(system.get_output_port(i).Eval(context))
+            for i in range(system.num_output_ports())}
+
+
+def _state(context: Any) -> dict[str, Any]:
+    state = {f"x{i}": np.array(context.get_discrete_state(i).get_value())
+             for i in range(context.num_discrete_state_groups())}
+    state.update({f"a{i}": _plain(context.get_abstract_state(i).get_value())
+                  for i in range(context.num_abstract_states())})
+    state["xc"] = np.array(context.get_continuous_state_vector().CopyToVector())
+    return state
+
+
+def _fixed(case: Case, system: LeafSystem, which: int = 0, overrides: dict | None = None) -> Any:
+    context = system.CreateDefaultContext()
+    for name, values in case.inputs.items():
+        value = (overrides or {}).get(name, values[which])
+        system.GetInputPort(name).FixValue(context, value)
+    return context
+
+
+def _advance(system: LeafSystem, context: Any, to: float) -> Any:
+    simulator = Simulator(system, context)
+    simulator.AdvanceTo(to)
+    return simulator.get_context()
+
+
+@pytest.fixture(params=sorted(CASES))
+def case(request) -> tuple[Case, LeafSystem]:
+    built = CASES[request.param]()
+    return built, built.make()
+
+
+# --- the battery ----------------------------------------------------------------------
+
+def test_a_cloned_context_continues_identically(case):
+    spec, system = case
+    context = _fixed(spec, system)
+    _advance(system, context, spec.run_for / 2)
+    clone = context.Clone()
+    other = spec.make()  # and a second instance of the system from a copy of the Context
+    _advance(system, context, spec.run_for)
+    _advance(system, clone, spec.run_for)
+    assert _same(_state(context), _state(clone))
+    assert _same(_outputs(system, context), _outputs(system, clone))
+    copied = other.CreateDefaultContext()
+    copied.SetTimeStateAndParametersFrom(clone)
+    for name, values in spec.inputs.items():
+        other.GetInputPort(name).FixValue(copied, values[0])
+    assert _same(_outputs(other, copied), _outputs(system, clone))
+
+
+def test_outputs_do_not_alias_state(case):
+    spec, system = case
+    context = _fixed(spec, system)
+    _advance(system, context, spec.run_for / 2)
+    before = _state(context)
+    for i in range(system.num_output_ports()):
+        value = system.get_output_port(i).Eval(context)
+        arrays = [value] if isinstance(value, np.ndarray) else [
+            v for v in vars(value).values() if isinstance(v, np.ndarray)
+        ] if dataclasses.is_dataclass(value) else []
+        for array in arrays:
+            if array.flags.writeable and array.dtype.kind == "f":
+                array[...] = np.nan
+    assert _same(_state(context), before)
+
+
+def test_nothing_happens_when_no_input_changed(case):
+    spec, system = case
+    context = _fixed(spec, system)
+    first = _outputs(system, context)
+    assert _same(_outputs(system, context), first)  # evaluating twice: the same
+    if spec.at_rest:
+        settled = _advance(system, context, spec.run_for)
+        again = _state(settled)
+        _advance(system, settled, 2 * spec.run_for)
+        assert _same(_state(settled), again)
+
+
+def test_declared_prerequisites_are_enough(case):
+    spec, system = case
+    context = _fixed(spec, system)
+    _advance(system, context, spec.run_for / 2)
+    for name, (_, changed) in spec.inputs.items():
+        _outputs(system, context)  # fill every cache entry
+        system.GetInputPort(name).FixValue(context, changed)
+        fresh = _fixed(spec, system, overrides={name: changed})  # nothing cached (a Clone
+        fresh.SetTimeStateAndParametersFrom(context)  # would copy the cache as well)
+        assert _same(_outputs(system, context), _outputs(system, fresh)), name
+        system.GetInputPort(name).FixValue(context, spec.inputs[name][0])
+    for i in range(context.num_discrete_state_groups()):  # the state changes too
+        _outputs(system, context)
+        values = np.array(context.get_discrete_state(i).get_value())
+        context.SetDiscreteState(i, values + 0.25)
+        fresh = _fixed(spec, system)
+        fresh.SetTimeStateAndParametersFrom(context)
+        assert _same(_outputs(system, context), _outputs(system, fresh)), f"state {i}"
+
+
+def test_every_leaf_system_of_the_package_has_a_case():
+    import importlib
+    import pkgutil
+
+    found = set()
+    for info in pkgutil.walk_packages(haptic_drake.__path__, "haptic_drake."):
+        if info.name.startswith(("haptic_drake.cli", "haptic_drake_")) or "__main__" in info.name:
+            continue
+        module = importlib.import_module(info.name)
+        for value in vars(module).values():
+            if (isinstance(value, type) and issubclass(value, LeafSystem)
+                    and value.__module__ == module.__name__):
+                found.add(value.__name__)
+    assert found == set(CASES)
