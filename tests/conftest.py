@@ -1,0 +1,83 @@
+"""The suite's ``slow`` mark: physics runs, Dask clusters, subprocesses and wheel builds.
+
+``pytest -m "not slow"`` is the inner loop (under 30 s; README "Tests"); CI runs
+everything. The modules whose every test simulates, spawns or builds, and the single
+tests elsewhere that took more than 0.45 s, are listed here (one place to keep up to
+date, so that no test file needs an edit); a test may also carry ``@pytest.mark.slow``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+SLOW_MODULES = (
+    "tests/sim/test_grasp.py",
+    "tests/sim/test_physics_levers.py",
+    "tests/sim/test_cycler_time_step.py",
+    "tests/data/test_committed_data.py",
+    "tests/data/test_sweep_runs.py",
+    "tests/evaluation/test_reproduce_cli.py",
+    "tests/test_doc_samples.py",
+    "tests/test_examples.py",
+    "tests/cli/test_readme_commands.py",
+    "tests/test_packaging.py",
+    "tests/sim/test_surface_of_committed_data.py",
+    "tests/evaluation/test_committed_results.py",
+)
+
+
+SLOW_TESTS = (
+    # Measured above 0.45 s each (with every parameter) on the 2-core machine.
+    "tests/assets/test_ycb_models.py::test_mesh_inertia_agrees_with_drake",
+    "tests/assets/test_ycb_models.py::test_no_mesh_object_is_compliant",
+    "tests/assets/test_ycb_models.py::test_one_link_named_by_id_with_mass_and_valid_inertia",
+    "tests/assets/test_ycb_models.py::test_regeneration_matches_the_committed_files",
+    "tests/assets/test_ycb_models.py::test_rigid_mesh_gives_hydroelastic_surface_against_compliant_probe",
+    "tests/cli/test_cli.py::test_console_script_is_installed_and_lists_every_verb",
+    "tests/cli/test_cli.py::test_every_verb_has_help",
+    "tests/cli/test_cli.py::test_example_runs",
+    "tests/cli/test_cli.py::test_grasp_json_contract",
+    "tests/cli/test_cli.py::test_grasp_table_output",
+    "tests/cli/test_identify.py::test_every_method_strategy_likelihood_on_held_out_grasps",
+    "tests/cli/test_identify.py::test_json_contract_on_default_training",
+    "tests/cli/test_identify.py::test_same_seed_same_output",
+    "tests/cli/test_objects_cli.py::test_check_finds_an_object_that_does_not_stand",
+    "tests/cli/test_write_failures.py::test_ctrl_c_at_the_start_of_the_render_stops_it_with_no_picture",
+    "tests/cli/test_write_failures.py::test_db_info_into_a_pipe_that_closed_exits_quietly",
+    "tests/cli/test_write_failures.py::test_the_examples_report_bad_input_as_the_cli_does",
+    "tests/data/test_database.py::test_dask_cluster_sweep_equals_local",
+    "tests/data/test_database.py::test_interrupted_sweep_resumes_to_the_same_database",
+    "tests/data/test_database.py::test_killed_worker_keeps_finished_chunks",
+    "tests/data/test_database.py::test_local_process_pool_equals_inline",
+    "tests/data/test_measured.py::test_contacts_written_by_the_project_are_identified",
+    "tests/data/test_measured.py::test_json_lines_on_standard_input",
+    "tests/evaluation/test_protocol.py::test_one_run_at_the_top_beta_equals_a_run_per_beta",
+    "tests/evaluation/test_protocol.py::test_the_workers_trials_are_make_replays",
+    "tests/evaluation/test_reproduce_output.py::test_ctrl_c_while_a_sweep_writes_leaves_the_folder_as_it_was",
+    "tests/evaluation/test_reproduce_output.py::test_ctrl_c_while_writing_leaves_the_earlier_run_intact_and_says_so",
+    "tests/evaluation/test_reproduce_output.py::test_sigkill_while_writing_leaves_the_earlier_run_and_a_named_partial_folder",
+    "tests/sim/test_hand.py::test_a_grip_command_past_the_stops_leaves_the_joints_within_their_limits",
+    "tests/sim/test_hand.py::test_breakaway_when_proximal_is_blocked",
+    "tests/sim/test_hand.py::test_free_closing_keeps_distal_at_one_third_of_proximal",
+    "tests/sim/test_hand.py::test_torque_switch_targets_always_within_joint_limits",
+    "tests/sim/test_hand.py::test_user_built_diagram_grasps_a_box",
+    "tests/sim/test_physics_loop.py::test_closed_loop_identifies_the_foam_brick",
+    "tests/sim/test_physics_loop.py::test_identify_physics_json_and_picture",
+    "tests/sim/test_physics_loop.py::test_physics_with_reset_is_the_replay_of_the_ring",
+    "tests/sim/test_physics_loop.py::test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps",
+    "tests/sim/test_physics_loop.py::test_same_seed_same_run",
+    "tests/sim/test_physics_loop.py::test_shuffle_places_the_object_as_drawn_and_the_hand_follows_its_yaw",
+    "tests/sim/test_physics_loop.py::test_the_reset_test_holds_after_other_runs_on_its_runner",
+    "tests/test_catalog.py::test_collect_accepts_object_sets",
+    "tests/test_diagrams.py::test_diagram_names_and_ports",
+    "tests/test_diagrams.py::test_replay_identifies_every_object_well_above_chance",
+    "tests/test_object_catalog.py::test_a_dense_scan_gets_a_simplified_collision_mesh_and_keeps_its_visual",
+    "tests/test_training_set.py::test_identify_on_several_databases_either_order",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        path = item.nodeid.split("::", 1)[0]
+        if path in SLOW_MODULES or item.nodeid.split("[", 1)[0] in SLOW_TESTS:
+            item.add_marker(pytest.mark.slow)
