@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
                               meshcat=meshcat)
     runner = setup.runner
     if args.graphviz is not None:
-        args.graphviz.write_text(runner.parts.diagram.GetGraphvizString(max_depth=1))
+        args.graphviz.write_text(runner.parts.diagram.GetGraphvizString(max_depth=2))
     objects = belief_columns(runner.parts.classifier.objects)
     widths = [max(10, len(o)) for o in objects]
     print(f"{runner.object_id} in physics, {args.method}/{args.exploration}, between grasps: "
