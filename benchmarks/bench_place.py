@@ -29,8 +29,9 @@ from haptic_drake.sim.cycle import LoopCycleConfig
 from haptic_drake.sim.station import GraspStation
 
 
-def run(object_id: str, grasps: int, place: bool, seed: int = 0) -> tuple[np.ndarray, list[int]]:
-    station = GraspStation(object_id, loop=LoopCycleConfig(place=place))
+def run(object_id: str, grasps: int, place: bool, seed: int = 0,
+        margin: float = LoopCycleConfig.place_margin) -> tuple[np.ndarray, list[int]]:
+    station = GraspStation(object_id, loop=LoopCycleConfig(place=place, place_margin=margin))
     simulator = Simulator(station)
     simulator.set_target_realtime_rate(0.0)
     context = simulator.get_mutable_context()  # the default Context: the start state
@@ -57,15 +58,19 @@ def main() -> None:
     parser.add_argument("--grasps", type=int, default=30)
     parser.add_argument("--place", action=argparse.BooleanOptionalAction, default=True,
                         help="with the place phase (loop.place; --no-place: without)")
+    parser.add_argument("--margin", type=float, default=LoopCycleConfig.place_margin,
+                        help="loop.place_margin, m (how far above the support the object "
+                        "is let go)")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"load {' '.join(f'{x:.1f}' for x in os.getloadavg())}, "
-          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; place {args.place}\n")
+          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; place {args.place}, "
+          f"margin {args.margin:g} m\n")
     print("| object | drift per grasp mm / deg | after the last grasp mm / deg | largest mm | "
           "largest tilt deg | all 3 fingers |")
     print("|---|---|---|---|---|---|")
     for info in resolve_objects(args.objects):
-        poses, valid = run(info.ycb_id, args.grasps, args.place)
+        poses, valid = run(info.ycb_id, args.grasps, args.place, margin=args.margin)
         planar = np.hypot(poses[:, 0], poses[:, 1]) * 1000
         step = np.hypot(*np.diff(poses[:, :2], axis=0).T) * 1000
         turn = np.abs((np.diff(poses[:, 5]) + 180.0) % 360.0 - 180.0)
