@@ -1,6 +1,6 @@
 """The physical side of the diagram: plant and scene, hand driver, contacts, grasp cycle,
-and for the closed loop the back-to-back cycler, the object's yaw sensor and what happens
-to the object between grasps. (Pictures: :mod:`haptic_drake.sim.render`, imported on use.)"""
+and for the closed loop the back-to-back cycler, the object's pose sensors, what happens
+to the object between grasps and the station that holds them all. (Pictures: :mod:`haptic_drake.sim.render`, imported on use.)"""
 
 from haptic_drake.sim.contacts import ContactExtractor, reduce_patches
 from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, LoopTiming, turn_lift
@@ -13,18 +13,19 @@ from haptic_drake.sim.grasp import (
 )
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.placement import BETWEEN, place_object, placement
-from haptic_drake.sim.pose_sensor import ObjectYawSensor
+from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectYawSensor
 from haptic_drake.sim.scene import (
     GraspScene,
     ModelFileError,
     add_barrett_hand,
     add_grasp_scene,
 )
+from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
 
 __all__ = [
     "BETWEEN", "BarrettHandDriver", "ContactExtractor", "GraspCycler", "GraspDiagram",
     "GraspRunner", "GraspScene", "GraspSequencer", "LoopCycleConfig", "LoopTiming",
     "ModelFileError", "ObjectYawSensor", "add_barrett_hand", "add_grasp_scene",
     "build_grasp_diagram", "place_object", "placement", "reduce_patches", "turn_lift",
-    "validate_yaw",
+    "validate_yaw", "ObjectHeightSensor", "GraspStation", "ReplayStation", "initialize",
 ]
