@@ -177,12 +177,23 @@ def _controller() -> Case:
                 {"belief": ([0.5, 0.5], [0.9, 0.1]), "object_yaw": ([0.0], [0.7])})
 
 
+def _settle_detector() -> Case:
+    from haptic_drake.config import SettleConfig
+    from haptic_drake.sim.settle import SettleDetector
+
+    nq = nv = 8
+    at_rest, closing = np.zeros(nq + nv), np.r_[np.zeros(nq), np.full(nv, 2.0)]
+    return Case(functools.partial(SettleDetector, SettleConfig(), nq, nv, 1.0 / 512.0),
+                {"hand_state": (at_rest, closing), "contacts": (_contacts(0.0), _contacts(0.01))})
+
+
 CASES: dict[str, Callable[[], Case]] = {
     "BarrettHandDriver": _driver, "ContactExtractor": _extractor,
     "ObjectYawSensor": _yaw_sensor, "ObjectHeightSensor": _height_sensor,
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
     "PPFClassifier": _classifier, "ExplorationController": _controller,
+    "SettleDetector": _settle_detector,
 }
 
 
