@@ -26,6 +26,7 @@ SLOW_MODULES = (
     "tests/test_packaging.py",
     "tests/sim/test_surface_of_committed_data.py",
     "tests/evaluation/test_committed_results.py",
+    "tests/sim/test_settle.py",
 )
 
 
@@ -65,6 +66,7 @@ SLOW_TESTS = (
     "tests/sim/test_hand.py::test_torque_switch_targets_always_within_joint_limits",
     "tests/sim/test_hand.py::test_user_built_diagram_grasps_a_box",
     "tests/sim/test_physics_loop.py::test_closed_loop_identifies_the_foam_brick",
+    "tests/sim/test_physics_loop.py::test_keep_leaves_the_object_where_the_grasp_put_it",
     "tests/sim/test_physics_loop.py::test_identify_physics_json_and_picture",
     "tests/sim/test_physics_loop.py::test_physics_with_reset_is_the_replay_of_the_ring",
     "tests/sim/test_physics_loop.py::test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps",
