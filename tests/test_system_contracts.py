@@ -341,6 +341,6 @@ def test_every_leaf_system_of_the_package_has_a_case():
         module = importlib.import_module(info.name)
         for value in vars(module).values():
             if (isinstance(value, type) and issubclass(value, LeafSystem)
-                    and value.__module__ == module.__name__):
+                    and value.__module__ == module.__name__ and not value.__name__.startswith("_")):
                 found.add(value.__name__)
     assert found == set(CASES)

@@ -4,6 +4,7 @@ sensor (an external camera, say) that the active strategies need."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -18,7 +19,25 @@ def yaw_of(X_WO: RigidTransform) -> float:
     return math.atan2(R[1, 0], R[0, 0])
 
 
-class ObjectYawSensor(LeafSystem):
+class _ObjectPoseReading(LeafSystem):
+    """One number read off the object's pose in the world (what a camera over the table
+    gives): the shared body of the sensors below, which differ only in what they read."""
+
+    def __init__(self, object_body: Body, name: str, read: Callable[[RigidTransform], float]):
+        super().__init__()
+        self._index, self._read = int(object_body.index()), read
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()])
+        )
+        self.DeclareVectorOutputPort(
+            name, 1, self._calc, prerequisites_of_calc={self._poses.ticket()}
+        )
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, self._read(self._poses.Eval(context)[self._index]))
+
+
+class ObjectYawSensor(_ObjectPoseReading):
     """The object's yaw in the world.
 
     Input ports:
@@ -30,20 +49,15 @@ class ObjectYawSensor(LeafSystem):
     """
 
     def __init__(self, object_body: Body):
-        super().__init__()
-        self._index = int(object_body.index())
-        self._poses = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()])
-        )
-        self.DeclareVectorOutputPort(
-            "object_yaw", 1, self._calc, prerequisites_of_calc={self._poses.ticket()}
-        )
-
-    def _calc(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, yaw_of(self._poses.Eval(context)[self._index]))
+        super().__init__(object_body, "object_yaw", yaw_of)
 
 
-class ObjectHeightSensor(LeafSystem):
+def height_of(X_WO: RigidTransform) -> float:
+    """The z of the object's frame in the world (its nominal pose rests at z = 0)."""
+    return float(X_WO.translation()[2])
+
+
+class ObjectHeightSensor(_ObjectPoseReading):
     """How high the object is held above where it rests: the z of its frame in the world
     (its nominal pose rests at z = 0), as a camera over the table would give it.
 
@@ -56,14 +70,4 @@ class ObjectHeightSensor(LeafSystem):
     """
 
     def __init__(self, object_body: Body):
-        super().__init__()
-        self._index = int(object_body.index())
-        self._poses = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()])
-        )
-        self.DeclareVectorOutputPort(
-            "object_height", 1, self._calc, prerequisites_of_calc={self._poses.ticket()}
-        )
-
-    def _calc(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, float(self._poses.Eval(context)[self._index].translation()[2]))
+        super().__init__(object_body, "object_height", height_of)
