@@ -34,18 +34,19 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from haptic_drake.catalog import resolve_objects
 from haptic_drake.config import GraspConfig, SettleConfig
-from haptic_drake.contact_types import GraspOutcome, GraspPose
+from haptic_drake.contact_types import GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences, on_surface
+
+from bench_physics_levers import Cell, interleaved_cells  # noqa: E402  (benchmarks/ is on the path)
 
 
 def _rigid_table(c: GraspConfig) -> None:
@@ -102,12 +103,6 @@ def variant_config(name: str, step_scale: float = 1.0) -> GraspConfig:
     config.scene.plant.time_step *= step_scale
     config.scene.hand.period *= step_scale
     return config
-
-
-@dataclass
-class Cell:
-    walls: list[float] = field(default_factory=list)
-    outcomes: list[GraspOutcome] = field(default_factory=list)
 
 
 def _max(a: np.ndarray) -> float:
@@ -187,18 +182,8 @@ def _levers(objects: list[str], names: list[str], yaws: list[float], rng: random
           "vs today mm / deg | step halved mm / deg |")
     print("|---" * 8 + "|", flush=True)
     for obj in objects:
-        runners = {n: GraspRunner(obj, variant_config(n)) for n in names}
-        for n in names:
-            cells[n, obj] = Cell()
-        for yaw in yaws:
-            order = names[:]
-            rng.shuffle(order)
-            for n in order:
-                start = time.perf_counter()
-                outcome = runners[n].run(GraspPose(yaw_deg=yaw), full_cycle=False)
-                cells[n, obj].walls.append(time.perf_counter() - start)
-                cells[n, obj].outcomes.append(outcome)
-        del runners
+        for n, cell in interleaved_cells(obj, names, yaws, rng, variant_config).items():
+            cells[n, obj] = cell
         twins: dict[str, Cell] = {}
         if halved:
             for n in names:

@@ -22,7 +22,6 @@ import argparse
 import os
 import platform
 import resource
-import statistics
 import sys
 import time
 import tracemalloc
@@ -37,6 +36,8 @@ from haptic_drake.diagrams import make_replay
 from haptic_drake.recognition import Recognizer
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.recognition.likelihood import bayes_update
+
+from bench_recognition import median_time  # benchmarks/ is on the path when run as a script
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -57,15 +58,6 @@ def synthetic_ring(base: GraspDatabase, num_objects: int, num_yaws: int) -> Gras
     joined = {f: np.concatenate([p[f] for p in parts]) for f in ARRAY_FIELDS}
     meta = {**base.metadata, "pose_set": f"ring:{num_yaws}"}
     return GraspDatabase(objects=tuple(names), metadata=meta, **joined)
-
-
-def median_time(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

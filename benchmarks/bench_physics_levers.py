@@ -157,6 +157,23 @@ class Cell:
     halved: list[GraspOutcome] = field(default_factory=list)
 
 
+def interleaved_cells(obj: str, names: list[str], yaws: list[float], rng: random.Random,
+                      make_config: Callable[[str], GraspConfig]) -> dict[str, Cell]:
+    """Every variant of ``obj`` at every yaw, in a fresh random order per yaw, timed: the
+    variants share the machine's load, so their ratios compare even on a busy machine."""
+    runners = {n: GraspRunner(obj, make_config(n)) for n in names}
+    cells = {n: Cell() for n in names}
+    for yaw in yaws:
+        order = names[:]
+        rng.shuffle(order)
+        for n in order:
+            start = time.perf_counter()
+            outcome = runners[n].run(GraspPose(yaw_deg=yaw), full_cycle=False)
+            cells[n].walls.append(time.perf_counter() - start)
+            cells[n].outcomes.append(outcome)
+    return cells
+
+
 
 
 def _max(values: np.ndarray) -> float:
@@ -211,17 +228,8 @@ def main() -> None:
           "step halved: max shift mm / turn deg | on surface | vs default: max shift mm / turn deg |")
     print("|---" * 8 + "|", flush=True)
     for obj in objects:
-        runners = {n: GraspRunner(obj, variant_config(n)) for n in names}
-        for n in names:
-            cells[n, obj] = Cell()
-        for yaw in yaws:
-            order = names[:]
-            rng.shuffle(order)
-            for n in order:
-                start = time.perf_counter()
-                outcome = runners[n].run(GraspPose(yaw_deg=yaw), full_cycle=False)
-                cells[n, obj].walls.append(time.perf_counter() - start)
-                cells[n, obj].outcomes.append(outcome)
+        for n, cell in interleaved_cells(obj, names, yaws, rng, variant_config).items():
+            cells[n, obj] = cell
         loads.append(os.getloadavg()[0])
         if not args.no_halved:
             for n in names:
