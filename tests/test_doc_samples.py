@@ -8,6 +8,7 @@ suite stays fast; ``python docs/samples.py --check`` compares every one whole.
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 from pathlib import Path
 
@@ -44,11 +45,30 @@ def test_the_docs_hold_the_samples_this_test_expects():
     assert all(s.last_column_varies for s in PHYSICS)  # the wall times
 
 
+NUMBER = re.compile(r"-?\d+\.\d+")
+
+
+def same_within_last_digit(fresh: list[str], shown: list[str]) -> bool:
+    """Lines equal but for printed decimals, which may differ by one unit of their last
+    digit: the committed databases and samples were made on another CPU, whose last bits
+    of a physics run (1e-9 m) can round a printed value the other way."""
+    if len(fresh) != len(shown):
+        return False
+    for a, b in zip(fresh, shown):
+        if NUMBER.sub("#", a) != NUMBER.sub("#", b):
+            return False
+        for x, y in zip(NUMBER.findall(a), NUMBER.findall(b)):
+            unit = 10.0 ** -len(y.split(".")[1])
+            if abs(float(x) - float(y)) > 1.5 * unit:
+                return False
+    return True
+
+
 @pytest.mark.parametrize("sample", REPLAY, ids=lambda s: s.command)
 def test_a_sample_is_what_its_command_prints(sample):
     fresh = samples.run(sample.argv)
-    assert samples.comparable(fresh, sample.last_column_varies) == samples.comparable(
-        sample.output, sample.last_column_varies), (
+    assert same_within_last_digit(samples.comparable(fresh, sample.last_column_varies),
+                                  samples.comparable(sample.output, sample.last_column_varies)), (
         f"{sample.where} is stale: run `python docs/samples.py`; now:\n{fresh}")
 
 
@@ -57,7 +77,8 @@ def test_a_physics_sample_starts_as_its_command_does(sample):
     shown = samples.comparable(sample.output, True)
     assert len(shown) > PHYSICS_GRASPS + 1, sample.where
     fresh = samples.run([*sample.argv, "--budget", str(PHYSICS_GRASPS)])
-    assert samples.comparable(fresh, True)[:PHYSICS_GRASPS + 1] == shown[:PHYSICS_GRASPS + 1], (
+    assert same_within_last_digit(samples.comparable(fresh, True)[:PHYSICS_GRASPS + 1],
+                                  shown[:PHYSICS_GRASPS + 1]), (
         f"{sample.where} is stale: run `python docs/samples.py`; now:\n{fresh}")
 
 
@@ -78,3 +99,9 @@ def test_the_generator_masks_the_varying_column_and_rewrites_only_the_block(tmp_
     doc.write_text("<!-- sample (docs/samples.py) -->\n```text\nno command line\n```\n")
     with pytest.raises(SystemExit, match="must be followed by"):
         samples.samples(doc)
+
+
+def test_printed_decimals_may_differ_by_their_last_digit_only():
+    assert same_within_last_digit(["    1   0.9919  12.34"], ["    1   0.9918  12.35"])
+    assert not same_within_last_digit(["    1   0.9919"], ["    1   0.9890"])
+    assert not same_within_last_digit(["decision: 025_mug"], ["decision: 024_bowl"])
