@@ -1,10 +1,12 @@
-"""Plain data carried between systems: per-finger contacts and one grasp's outcome.
+"""Plain data carried between systems: per-finger contacts, the hand's own reading and one
+grasp's outcome.
 
 Kept free of Drake so that pure code (features, database, tables) can use it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -54,6 +56,47 @@ class FingerContacts:
         return out
 
 
+JOINT_KINDS: tuple[str, str] = ("proximal", "distal")
+"""Columns of :attr:`HandReading.finger_joints`."""
+
+
+@dataclass(frozen=True)
+class HandReading:
+    """What the hand and its arm know at the read, beyond the contacts: what a real
+    BH8-280 on an arm measures (see :class:`haptic_drake.sim.hand_state.HandStateExtractor`).
+
+    Default-constructed: unknown (NaN heights and angles, no palm contact).
+    """
+
+    palm_height: float = math.nan
+    """Palm surface centre above the support (m), from the arm's kinematics; NaN unknown."""
+    finger_joints: np.ndarray = field(default_factory=lambda: _nan((3, 2)))
+    """(3, 2) joint angles (rad) of F1, F2, F3 (rows) x proximal, distal (columns), from
+    the finger encoders; NaN unknown."""
+    palm_contact: bool = False
+    """The palm's face (its tactile pad) touched the object."""
+
+    @property
+    def known(self) -> bool:
+        """Whether the reading was taken (a sim_failure's or a custom grasp's is not)."""
+        return not (math.isnan(self.palm_height) and bool(np.all(np.isnan(self.finger_joints))))
+
+    def to_json(self) -> dict:
+        """As JSON: numbers (null where unknown)."""
+        def num(v: float) -> float | None:
+            return None if math.isnan(v) else float(v)
+
+        return {
+            "palm_height": num(float(self.palm_height)),
+            "finger_joints": {
+                name: {kind: num(float(self.finger_joints[i, j]))
+                       for j, kind in enumerate(JOINT_KINDS)}
+                for i, name in enumerate(FINGER_NAMES)
+            },
+            "palm_contact": bool(self.palm_contact),
+        }
+
+
 GRASP_STATUSES: tuple[str, str, str] = ("ok", "no_contact", "sim_failure")
 """ok: all three fingers touch; no_contact: some finger does not; sim_failure: the
 simulation raised (the reason says why)."""
@@ -90,3 +133,9 @@ class GraspOutcome:
     read_time: float | None = None
     """When the contacts were read (s into the cycle) with the settled read
     (``cycle.settle``); None for the fixed read at the config's ``read_time``."""
+    hand_reading: HandReading | None = None
+    """The hand's reading at the read (unknown on ``sim_failure``); None when the grasp
+    function does not measure it (a database then has no hand-state fields)."""
+    action_index: int | None = None
+    """Index of the grasp action in the sweep's action set; None: no action set (a
+    database then has no ``action_index`` field: every row is action 0)."""

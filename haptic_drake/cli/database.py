@@ -121,7 +121,9 @@ def _is_export(path: Path) -> bool:
             first = f.readline(4096)
     except OSError:
         return False
-    return first.rstrip(b"\r\n") == ",".join(CSV_COLUMNS).encode()
+    header = ",".join(CSV_COLUMNS).encode()  # then the optional columns, if any
+    first = first.rstrip(b"\r\n")
+    return first == header or first.startswith(header + b",")
 
 
 def _is_database(path: Path) -> bool:

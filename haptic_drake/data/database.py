@@ -1,6 +1,6 @@
 """The grasp database file: per-finger contacts of every (object, pose) grasp of a sweep.
 
-File format (``format = "haptic_drake.grasp_database"``, ``format_version = 1``)
+File format (``format = "haptic_drake.grasp_database"``, ``format_version = 2``)
 ================================================================================
 
 One ``.npz`` archive (``np.savez_compressed``), readable with ``np.load(path,
@@ -36,12 +36,27 @@ field               shape       dtype      meaning
                                            the cycle, for a settled read (``cycle.settle``);
                                            NaN where unknown. Absent: the fixed read time
                                            of ``config_yaml`` (older files, the default)
+``palm_height``     (n,)        float64    optional (v2): palm surface centre above the
+                                           support at the read, metres; NaN unknown
+``finger_joints``   (n, 3, 2)   float64    optional (v2): joint angles at the read, rad,
+                                           F1, F2, F3 (rows) x proximal, distal; NaN unknown
+``palm_contact``    (n,)        bool       optional (v2): the palm's face touched the object
+``action_index``    (n,)        int32      optional (v2): row -> index into the metadata's
+                                           ``actions``; absent: every row is action 0
 ==================  ==========  =========  ==============================================
+
+The three hand-state fields come together (all or none): a sweep with the physics grasp
+records them for every grasp (NaN and False on ``sim_failure``); files without them
+(format version 1, every file made before them, or a grasp function that does not
+measure them) load with the attributes None. Version 1 and 2 files both load; version 2
+only adds optional fields and the optional metadata key ``actions``.
 
 Metadata keys (:data:`METADATA_TYPES`): ``format``, ``format_version``, ``objects`` (same
 as the field), ``pose_set`` (spec, see :mod:`haptic_drake.data.poses`), and the provenance
 of :mod:`haptic_drake.data.provenance`: ``config_yaml``, ``grasp_function``,
-``drake_version``, ``model_hashes``, ``package_version``, ``git_revision``.
+``drake_version``, ``model_hashes``, ``package_version``, ``git_revision``; optionally
+``actions`` (the action names, in index order: only with ``action_index``; absent: one
+action, named by the pose set).
 
 Frames: P is the Barrett palm frame (``models/barrett/README.md``); O is the object's model
 frame (origin at the bottom centre of its footprint, +z up).
@@ -62,6 +77,7 @@ import json
 import math
 import os
 import shutil
+import warnings
 import zipfile
 import zlib
 from collections.abc import Iterable, Sequence
@@ -79,13 +95,16 @@ from haptic_drake.contact_types import (
     FingerContacts,
     GraspOutcome,
     GraspPose,
+    HandReading,
 )
 from haptic_drake.data import provenance
 from haptic_drake.errors import HapticDrakeError, OutputPathError
 from haptic_drake.fileio import atomic_write
 
 FORMAT_NAME = "haptic_drake.grasp_database"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""The version written. Version 2 adds the optional hand-state and action fields."""
+READABLE_VERSIONS = (1, 2)
 
 _STATUS_DTYPE = f"<U{max(len(s) for s in GRASP_STATUSES)}"
 _N = "n"
@@ -110,8 +129,22 @@ FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
 """Every field of the file: dtype kind and shape (n grasps, m objects)."""
 ARRAY_FIELDS = tuple(k for k in FIELDS if k not in ("objects", "metadata"))
 """The per-row fields (everything but ``objects`` and ``metadata``)."""
-OPTIONAL_FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {"read_time": ("f", (_N,))}
+OPTIONAL_FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
+    "read_time": ("f", (_N,)),
+    "palm_height": ("f", (_N,)),
+    "finger_joints": ("f", (_N, 3, 2)),
+    "palm_contact": ("b", (_N,)),
+    "action_index": ("i", (_N,)),
+}
 """Per-row fields a file may lack (it then loads with the attribute None)."""
+HAND_FIELDS = ("palm_height", "finger_joints", "palm_contact")
+"""The hand's reading at the read (:class:`~haptic_drake.contact_types.HandReading`):
+present together or not at all."""
+_UNKNOWN: dict[str, Any] = {"read_time": np.nan, "palm_height": np.nan,
+                            "finger_joints": np.nan, "palm_contact": False, "action_index": 0}
+"""What an optional field holds for a row that lacks it, when other rows have it."""
+_OPTIONAL_DTYPES = {"read_time": float, "palm_height": float, "finger_joints": float,
+                    "palm_contact": bool, "action_index": np.int32}
 
 _STR, _OPT_STR = (str,), (str, type(None))
 METADATA_TYPES: dict[str, tuple[type, ...]] = {
@@ -133,6 +166,12 @@ CSV_COLUMNS: tuple[str, ...] = (
     "object", "pose_index", "yaw_deg", "object_dx", "object_dy", "object_yaw_deg",
     "finger", "valid", "px", "py", "pz", "nx", "ny", "nz", "force", "status", "reason",
 )  # fmt: skip
+CSV_ACTION_COLUMNS: tuple[str, ...] = ("action_index",)
+"""Appended to the CSV when the database has ``action_index``."""
+CSV_HAND_COLUMNS: tuple[str, ...] = ("palm_height", "proximal_joint", "distal_joint",
+                                     "palm_contact")
+"""Appended (after the action's) when it has the hand state: the grasp's palm height
+(m), this finger's joint angles (rad) and whether the palm touched (1 or 0)."""
 
 
 class GraspDatabaseError(HapticDrakeError):
@@ -174,6 +213,21 @@ def check_output_file(path: str | os.PathLike) -> Path:
     return path
 
 
+def _hand_fields(outcomes: Sequence[GraspOutcome]) -> dict[str, np.ndarray | None]:
+    """The hand-state fields of these outcomes: None if none has a reading, else every
+    row's (unknown where an outcome has none)."""
+    if all(o.hand_reading is None for o in outcomes):
+        return {k: None for k in HAND_FIELDS}
+    n = len(outcomes)
+    readings = [HandReading() if o.hand_reading is None else o.hand_reading for o in outcomes]
+    return {
+        "palm_height": np.array([r.palm_height for r in readings], dtype=float).reshape(n),
+        "finger_joints": np.array([r.finger_joints for r in readings],
+                                  dtype=float).reshape(n, 3, 2),
+        "palm_contact": np.array([r.palm_contact for r in readings], dtype=bool).reshape(n),
+    }
+
+
 @dataclass(eq=False)
 class GraspDatabase:
     """Every grasp of a sweep as flat arrays (see the module docstring for the format)."""
@@ -195,6 +249,14 @@ class GraspDatabase:
     metadata: dict[str, Any]
     read_time: np.ndarray | None = None
     """Optional (see the format): None when every grasp was read at the fixed time."""
+    palm_height: np.ndarray | None = None
+    """Optional (v2): (n,) palm surface centre above the support at the read, m."""
+    finger_joints: np.ndarray | None = None
+    """Optional (v2): (n, 3, 2) finger joint angles at the read, rad."""
+    palm_contact: np.ndarray | None = None
+    """Optional (v2): (n,) the palm touched the object."""
+    action_index: np.ndarray | None = None
+    """Optional (v2): (n,) the grasp action of each row (None: every row action 0)."""
 
     def __post_init__(self) -> None:
         self.objects = tuple(str(o) for o in self.objects)
@@ -235,6 +297,10 @@ class GraspDatabase:
             read_time=None if all(o.read_time is None for o in out) else np.array(
                 [np.nan if o.read_time is None else o.read_time for o in out], dtype=float
             ).reshape(n),
+            **_hand_fields(out),
+            action_index=None if all(o.action_index is None for o in out) else np.array(
+                [0 if o.action_index is None else o.action_index for o in out], dtype=np.int32
+            ).reshape(n),
         )
 
     @classmethod
@@ -244,9 +310,11 @@ class GraspDatabase:
         """Join parts (e.g. a sweep's chunks) in (object, pose) order, whatever their order."""
         parts = list(parts)
         fields = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ARRAY_FIELDS}
-        if any(p.read_time is not None for p in parts):
-            fields["read_time"] = np.concatenate([
-                np.full(len(p), np.nan) if p.read_time is None else p.read_time for p in parts])
+        for name, (_, shape) in OPTIONAL_FIELDS.items():
+            if any(getattr(p, name) is not None for p in parts):
+                fields[name] = np.concatenate([
+                    np.full((len(p), *shape[1:]), _UNKNOWN[name], dtype=_OPTIONAL_DTYPES[name])
+                    if getattr(p, name) is None else getattr(p, name) for p in parts])
         order = np.lexsort((fields["pose_index"], fields["object_index"]))
         fields = {k: v[order] for k, v in fields.items()}
         fields["status"] = fields["status"].astype(_STATUS_DTYPE)
@@ -288,7 +356,27 @@ class GraspDatabase:
             self.X_PO[i].copy(),
             None if self.read_time is None or np.isnan(self.read_time[i])
             else float(self.read_time[i]),
+            self.hand_reading(i),
+            None if self.action_index is None else int(self.action_index[i]),
         )
+
+    @property
+    def has_hand_state(self) -> bool:
+        """Whether the rows carry the hand's reading (format version 2 fields)."""
+        return self.palm_height is not None
+
+    def hand_reading(self, i: int) -> HandReading | None:
+        """The hand's reading of row ``i`` (None if the database has none)."""
+        if not self.has_hand_state:
+            return None
+        return HandReading(float(self.palm_height[i]), self.finger_joints[i].copy(),
+                           bool(self.palm_contact[i]))
+
+    def actions(self) -> list[str]:
+        """The action names, in index order (one, named by the pose set, without an
+        action set)."""
+        names = self.metadata.get("actions")
+        return list(names) if isinstance(names, list) else [self.pose_set_spec]
 
     def rows_of(self, object_id: str) -> np.ndarray:
         """Row indices of one object (YCB id or alias), in pose order."""
@@ -307,10 +395,11 @@ class GraspDatabase:
                 return False
             if not np.array_equal(a, b, equal_nan=a.dtype.kind == "f"):
                 return False
-        if (self.read_time is None) != (other.read_time is None) or (
-                self.read_time is not None
-                and not np.array_equal(self.read_time, other.read_time, equal_nan=True)):
-            return False
+        for name in OPTIONAL_FIELDS:
+            a, b = getattr(self, name), getattr(other, name)
+            if (a is None) != (b is None) or (a is not None and not np.array_equal(
+                    a, b, equal_nan=np.asarray(a).dtype.kind == "f")):
+                return False
         return not metadata or self.metadata == other.metadata
 
     def model_mismatch(self, expected: dict[str, str]) -> str | None:
@@ -324,10 +413,13 @@ class GraspDatabase:
         """Write the ``.npz`` atomically: readers see the old file or the whole new one."""
         self._check_shapes()
         path = check_output_file(path)
+        version = self.metadata.get("format_version", FORMAT_VERSION)
+        if any(getattr(self, k) is not None for k in OPTIONAL_FIELDS if k != "read_time"):
+            version = max(version, 2) if isinstance(version, int) else FORMAT_VERSION
         meta = {
             **self.metadata,
             "format": FORMAT_NAME,
-            "format_version": self.metadata.get("format_version", FORMAT_VERSION),
+            "format_version": version,
             "objects": list(self.objects),
         }
         arrays: dict[str, np.ndarray] = {
@@ -336,8 +428,9 @@ class GraspDatabase:
         }
         for name in ARRAY_FIELDS:
             arrays[name] = np.asarray(getattr(self, name))
-        if self.read_time is not None:
-            arrays["read_time"] = np.asarray(self.read_time, dtype=float)
+        for name in OPTIONAL_FIELDS:
+            if getattr(self, name) is not None:
+                arrays[name] = np.asarray(getattr(self, name), dtype=_OPTIONAL_DTYPES[name])
         arrays["reason"] = arrays["reason"].astype(str)
         arrays["status"] = arrays["status"].astype(str)
         try:
@@ -349,6 +442,10 @@ class GraspDatabase:
 
     def _check_shapes(self) -> None:
         n = len(self)
+        present = [k for k in HAND_FIELDS if getattr(self, k) is not None]
+        if present and len(present) != len(HAND_FIELDS):
+            raise ValueError(f"hand-state fields come together: {', '.join(HAND_FIELDS)}; "
+                             f"only {', '.join(present)} given")
         for name in (*ARRAY_FIELDS, *OPTIONAL_FIELDS):
             if getattr(self, name) is None:  # only an optional field may be None
                 continue
@@ -360,11 +457,18 @@ class GraspDatabase:
                     f"field {name}: shape {a.shape} dtype {a.dtype}, expected {want} {kind}"
                 )
 
+    def csv_columns(self) -> tuple[str, ...]:
+        """The CSV header of this database: :data:`CSV_COLUMNS`, then the action's and the
+        hand state's columns where it has them."""
+        return (CSV_COLUMNS + (CSV_ACTION_COLUMNS if self.action_index is not None else ())
+                + (CSV_HAND_COLUMNS if self.has_hand_state else ()))
+
     def to_csv(self, path: str | os.PathLike) -> Path:
         """One row per finger contact (metres, newtons, palm frame P), for other tools.
 
-        NaN (invalid finger) is written as an empty cell; ``valid`` is 1 or 0; floats are
-        written in full (shortest round-trip repr).
+        NaN (invalid finger, unknown hand state) is written as an empty cell; ``valid``
+        and ``palm_contact`` are 1 or 0; floats are written in full (shortest round-trip
+        repr). The columns: :meth:`csv_columns`.
         """
         path = check_output_file(path)
 
@@ -373,7 +477,8 @@ class GraspDatabase:
 
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(CSV_COLUMNS)
+        writer.writerow(self.csv_columns())
+        actions, hand = self.action_index is not None, self.has_hand_state
         for i in range(len(self)):
             head = [
                 self.objects[int(self.object_index[i])],
@@ -390,6 +495,10 @@ class GraspDatabase:
                     + [num(v) for v in self.position[i, f]]
                     + [num(v) for v in self.normal[i, f]]
                     + [num(self.force[i, f]), str(self.status[i]), str(self.reason[i])]
+                    + ([int(self.action_index[i])] if actions else [])
+                    + ([num(self.palm_height[i]), num(self.finger_joints[i, f, 0]),
+                        num(self.finger_joints[i, f, 1]), int(bool(self.palm_contact[i]))]
+                       if hand else [])
                 )
         data = buf.getvalue().encode()
         return atomic_write(path, lambda fh: fh.write(data))
@@ -404,15 +513,40 @@ class GraspDatabase:
             count = int(np.count_nonzero(rows))
             statuses = self.status[rows].tolist()
             all_valid = np.all(self.valid[rows], axis=1)
-            per_object.append(
-                {
-                    "object": name,
-                    "grasps": count,
-                    "all_valid_fraction": float(all_valid.mean()) if count else None,
-                    **{s: statuses.count(s) for s in GRASP_STATUSES},
-                }
-            )
+            entry = {
+                "object": name,
+                "grasps": count,
+                "all_valid_fraction": float(all_valid.mean()) if count else None,
+                **{s: statuses.count(s) for s in GRASP_STATUSES},
+            }
+            if self.has_hand_state:
+                entry.update(self._hand_summary(rows))
+            if self.action_index is not None:
+                counts = np.bincount(self.action_index[rows], minlength=len(self.actions()))
+                entry["grasps_per_action"] = [int(c) for c in counts]
+            per_object.append(entry)
         return {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
+
+    def _hand_summary(self, rows: np.ndarray) -> dict[str, Any]:
+        """Per object: the palm height's range (m), the mean proximal angle per finger
+        (rad) and the fraction of grasps with the palm touching, over the read grasps."""
+        height = self.palm_height[rows]
+        known = ~np.isnan(height)
+        proximal = self.finger_joints[rows][known, :, 0]
+
+        def value(a: np.ndarray) -> float | None:
+            return float(a) if np.isfinite(a) else None
+
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # an object with no read grasp
+            return {
+                "palm_height_min": value(np.min(height[known])) if known.any() else None,
+                "palm_height_max": value(np.max(height[known])) if known.any() else None,
+                "proximal_mean": [value(v) for v in np.nanmean(proximal, axis=0)]
+                if known.any() else [None, None, None],
+                "palm_contact_fraction": float(self.palm_contact[rows][known].mean())
+                if known.any() else None,
+            }
 
     def format_info(
         self, installed_model_hashes: dict[str, str] | None = None, *, show_config: bool = True
@@ -433,6 +567,21 @@ class GraspDatabase:
                 f"{o['object']:<20} {o['grasps']:>6} {frac:>11} {o['no_contact']:>10} "
                 f"{o['sim_failure']:>11}"
             )
+        if self.has_hand_state:
+            lines += ["hand state at the read (grasps read):",
+                      "{:<20} {:>17} {:>28} {:>12}".format(
+                          "object", "palm height (mm)", "mean proximal F1/F2/F3 (deg)",
+                          "palm contact")]
+            for o in info["objects"]:
+                lo, hi = o["palm_height_min"], o["palm_height_max"]
+                height = "-" if lo is None else f"{1e3 * lo:.1f}-{1e3 * hi:.1f}"
+                proximal = " / ".join("-" if v is None else f"{math.degrees(v):.1f}"
+                                      for v in o["proximal_mean"])
+                touch = ("-" if o["palm_contact_fraction"] is None
+                         else f"{100 * o['palm_contact_fraction']:.1f} %")
+                lines.append(f"{o['object']:<20} {height:>17} {proximal:>28} {touch:>12}")
+        if self.action_index is not None:
+            lines.append(f"actions: {', '.join(self.actions())}")
         hashes = self.model_hashes
         models = f"{len(hashes)} files, digest {provenance.hashes_digest(hashes)[:12]}"
         if installed_model_hashes is not None:
@@ -563,10 +712,12 @@ def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
         raise GraspDatabaseError(
             f"{path}: not a grasp database (format {got!r}, expected {FORMAT_NAME!r})"
         )
-    if meta.get("format_version") != FORMAT_VERSION:
+    version = meta.get("format_version")
+    if isinstance(version, bool) or version not in READABLE_VERSIONS:
+        readable = " or ".join(str(v) for v in READABLE_VERSIONS)
         raise GraspDatabaseError(
-            f"{path}: written in format version {meta.get('format_version')!r}; this "
-            f"haptic_drake {__version__} reads version {FORMAT_VERSION} (regenerate it with "
+            f"{path}: written in format version {version!r}; this "
+            f"haptic_drake {__version__} reads version {readable} (regenerate it with "
             "`haptic-drake collect`, or use a matching haptic_drake)"
         )
     missing = [k for k in METADATA_KEYS if k not in meta]
@@ -578,6 +729,12 @@ def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
             raise GraspDatabaseError(
                 f"{path}: metadata {key!r} is {_json_type(meta[key])}, expected {want}"
             )
+    actions = meta.get("actions")
+    if actions is not None and not (
+            isinstance(actions, list) and actions and all(isinstance(a, str) for a in actions)):
+        raise GraspDatabaseError(
+            f"{path}: metadata 'actions' is {_json_type(actions)}, expected a non-empty "
+            "list of action names (strings)")
     bad_hashes = [k for k, v in meta["model_hashes"].items() if not isinstance(v, str)]
     if bad_hashes:
         raise GraspDatabaseError(
@@ -621,5 +778,18 @@ def _from_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]
     bad = sorted(set(arrays["status"].tolist()) - set(GRASP_STATUSES))
     if bad:
         raise GraspDatabaseError(f"{path}: unknown status values {bad}; known: {GRASP_STATUSES}")
+    present = [k for k in HAND_FIELDS if k in arrays]
+    if present and len(present) != len(HAND_FIELDS):
+        missing = [k for k in HAND_FIELDS if k not in arrays]
+        raise GraspDatabaseError(
+            f"{path}: field(s) {', '.join(present)} without {', '.join(missing)}: the "
+            "hand-state fields come together")
+    if "action_index" in arrays and n:
+        count = len(meta["actions"]) if isinstance(meta.get("actions"), list) else 1
+        lo, hi = int(arrays["action_index"].min()), int(arrays["action_index"].max())
+        if lo < 0 or hi >= count:
+            raise GraspDatabaseError(
+                f"{path}: field 'action_index' out of range 0..{count - 1} "
+                f"(the metadata's actions), got {lo}..{hi}")
     return GraspDatabase(objects=objects, metadata=meta, **{k: arrays[k] for k in ARRAY_FIELDS},
-                         read_time=arrays.get("read_time"))
+                         **{k: arrays.get(k) for k in OPTIONAL_FIELDS})

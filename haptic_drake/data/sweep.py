@@ -37,6 +37,7 @@ from haptic_drake.contact_types import (
     FingerContacts,
     GraspOutcome,
     GraspPose,
+    HandReading,
 )
 from haptic_drake.data import provenance
 from haptic_drake.data.database import (
@@ -218,7 +219,35 @@ def _checked_outcome(object_id: str, pose: GraspPose, outcome: Any) -> GraspOutc
     reason = str(outcome.reason)[:MAX_REASON_CHARS]
     read_time = None if outcome.read_time is None else float(outcome.read_time)
     return GraspOutcome(object_id, pose, contacts, outcome.status, reason, arrays["X_PO"][0],
-                        read_time)
+                        read_time, _checked_hand(outcome, where), _checked_action(outcome, where))
+
+
+def _checked_hand(outcome: GraspOutcome, where: str) -> HandReading | None:
+    """The outcome's hand reading as plain numbers (None: the function does not measure it)."""
+    hand = getattr(outcome, "hand_reading", None)
+    if hand is None:
+        return None
+    if not isinstance(hand, HandReading):
+        raise GraspFunctionError(
+            f"the grasp function returned hand_reading {type(hand).__name__} {where}, "
+            "not a HandReading or None")
+    joints = np.asarray(hand.finger_joints, dtype=float)
+    if joints.shape != (3, 2):
+        raise GraspFunctionError(
+            f"the grasp function returned finger_joints of shape {joints.shape} {where}, "
+            "expected (3, 2)")
+    return HandReading(float(hand.palm_height), joints.copy(), bool(hand.palm_contact))
+
+
+def _checked_action(outcome: GraspOutcome, where: str) -> int | None:
+    action = getattr(outcome, "action_index", None)
+    if action is None:
+        return None
+    if isinstance(action, bool) or not isinstance(action, (int, np.integer)) or action < 0:
+        raise GraspFunctionError(
+            f"the grasp function returned action_index {action!r} {where}, "
+            "expected an integer >= 0 or None")
+    return int(action)
 
 
 def _failure(object_id: str, pose: GraspPose, error: BaseException) -> GraspOutcome:

@@ -29,10 +29,12 @@ from haptic_drake.contact_types import (
     FingerContacts,
     GraspOutcome,
     GraspPose,
+    HandReading,
 )
 from haptic_drake.failures import is_simulation_failure
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.hand import GRIP_SIZE, BarrettHandDriver
+from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 from haptic_drake.sim.settle import SettleDetector, settled_monitor
 
@@ -114,6 +116,8 @@ class GraspDiagram:
     extractor: ContactExtractor
     settle: SettleDetector | None = None
     """Only with the settled read (``config.cycle.settle``)."""
+    hand_state: HandStateExtractor | None = None
+    """The hand's reading (palm height, finger joints, palm contact)."""
 
 
 def build_grasp_diagram(
@@ -146,6 +150,13 @@ def build_grasp_diagram(
     builder.Connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
     builder.Connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
     builder.ExportOutput(extractor.GetOutputPort("contacts"), "contacts")
+    hand_state = builder.AddNamedSystem("hand_state_extractor", HandStateExtractor(
+        plant, scene.hand, scene.wrist, scene.approach_joint, scene.object_body, config.contacts))
+    builder.Connect(plant.get_state_output_port(scene.hand), hand_state.GetInputPort("hand_state"))
+    builder.Connect(plant.get_state_output_port(scene.wrist), hand_state.GetInputPort("wrist_state"))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    hand_state.GetInputPort("contact_results"))
+    builder.ExportOutput(hand_state.GetOutputPort("hand_reading"), "hand_reading")
     settle = None
     if config.cycle.settle is not None:
         settle = builder.AddNamedSystem("settle_detector", SettleDetector(
@@ -157,7 +168,8 @@ def build_grasp_diagram(
         MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
         )
-    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor, settle)
+    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor, settle,
+                        hand_state=hand_state)
 
 
 def initialize_grasp(parts: GraspDiagram, context: Context, pose: GraspPose,
@@ -223,6 +235,13 @@ class GraspRunner:
         X_WO = scene.plant.EvalBodyPoseInWorld(plant_context, scene.object_body)
         return contacts, (X_WP.inverse() @ X_WO).GetAsMatrix4()
 
+    def read_hand(self) -> HandReading:
+        """The hand's reading now (palm height, finger joints, palm contact)."""
+        extractor = self.parts.hand_state
+        r = extractor.GetOutputPort("hand_reading").Eval(
+            extractor.GetMyContextFromRoot(self.simulator.get_context()))
+        return HandReading(r.palm_height, r.finger_joints.copy(), r.palm_contact)
+
     def run(self, pose: GraspPose, full_cycle: bool = True) -> GraspOutcome:
         """One grasp cycle; ``full_cycle=False`` stops after reading (skips release and
         retreat, which a database sweep that resets every grasp does not need)."""
@@ -240,6 +259,7 @@ class GraspRunner:
                 self.simulator.clear_monitor()
                 read_time = self.simulator.get_context().get_time()
             contacts, X_PO = self.read_contacts()
+            hand = self.read_hand()
             plant = self.parts.scene.plant
             self.last_read_positions = plant.GetPositions(
                 plant.GetMyContextFromRoot(self.simulator.get_context())).copy()
@@ -249,13 +269,15 @@ class GraspRunner:
             if not is_simulation_failure(err):  # anything but the solver giving up is a bug
                 raise
             # Drake's solver failing is data, not a crash of the sweep.
-            return GraspOutcome(self.object_id, pose, FingerContacts(), "sim_failure", str(err))
+            return GraspOutcome(self.object_id, pose, FingerContacts(), "sim_failure", str(err),
+                                hand_reading=HandReading())
         finally:
             self.last_wall_time = time.perf_counter() - start
         if contacts.num_valid == 3:
-            return GraspOutcome(self.object_id, pose, contacts, "ok", "", X_PO, read_time)
+            return GraspOutcome(self.object_id, pose, contacts, "ok", "", X_PO, read_time,
+                                hand_reading=hand)
         missing = [FINGER_NAMES[i] for i in range(3) if not contacts.valid[i]]
         return GraspOutcome(
             self.object_id, pose, contacts, "no_contact", "no contact on " + ", ".join(missing),
-            X_PO, read_time,
+            X_PO, read_time, hand_reading=hand,
         )
