@@ -28,7 +28,7 @@ from pydrake.systems.framework import LeafSystem
 
 import haptic_drake
 from haptic_drake.config import GraspConfig
-from haptic_drake.contact_types import FingerContacts
+from haptic_drake.contact_types import FingerContacts, HandReading
 from tests.support.tiny_db import two_object_ring
 
 BRICK = "061_foam_brick"
@@ -101,6 +101,26 @@ def _extractor() -> Case:
                        "body_poses": (poses, moved)}, at_rest=True)
 
 
+def _hand_state() -> Case:
+    from pydrake.multibody.plant import ContactResults
+
+    from haptic_drake.sim.hand_state import HandStateExtractor
+
+    station, results, _, _ = _plant_inputs()
+    scene, context = station.scene, grasped_station()[1]
+    plant_context = scene.plant.GetMyContextFromRoot(context)
+    hand = np.array(scene.plant.get_state_output_port(scene.hand).Eval(plant_context))
+    wrist = np.array(scene.plant.get_state_output_port(scene.wrist).Eval(plant_context))
+    make = functools.partial(HandStateExtractor, scene.plant, scene.hand, scene.wrist,
+                             scene.approach_joint, scene.object_body)
+    return Case(make, {"hand_state": (hand, hand + 0.1), "wrist_state": (wrist, wrist + 0.01),
+                       "contact_results": (results, ContactResults())}, at_rest=True)
+
+
+def _reading(height: float) -> HandReading:
+    return HandReading(height, np.arange(6.0).reshape(3, 2) * 0.1 + height, height > 0.1)
+
+
 def _yaw_sensor() -> Case:
     from haptic_drake.sim.pose_sensor import ObjectYawSensor
 
@@ -132,7 +152,8 @@ def _cycler() -> Case:
     make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True),
                              config.scene.approaches[BRICK], 0.05)
     return Case(make, {"grasp_yaw": ([0.3], [1.2]), "contacts": (_contacts(0.0), _contacts(0.1)),
-                       "object_height": ([0.01], [0.02])}, run_for=3.0)
+                       "object_height": ([0.01], [0.02]),
+                       "hand_reading": (_reading(0.1), _reading(0.12))}, run_for=3.0)
 
 
 def _replay_source() -> Case:
@@ -189,6 +210,7 @@ def _settle_detector() -> Case:
 
 CASES: dict[str, Callable[[], Case]] = {
     "BarrettHandDriver": _driver, "ContactExtractor": _extractor,
+    "HandStateExtractor": _hand_state,
     "ObjectYawSensor": _yaw_sensor, "ObjectHeightSensor": _height_sensor,
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,

@@ -39,7 +39,7 @@ from pydrake.systems.framework import (
 from haptic_drake.catalog import ObjectInfo
 from haptic_drake.config import FINGER_REACH, ApproachConfig, GraspCycleConfig
 from haptic_drake.config_checks import check_fields
-from haptic_drake.contact_types import FingerContacts
+from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import ConfigError
 from haptic_drake.sim.grasp import cycle_setpoints, grip_setpoint, smoothstep
 from haptic_drake.sim.hand import GRIP_SIZE
@@ -208,14 +208,18 @@ class GraspCycler(LeafSystem):
             ExplorationController's; latched once per cycle.
         contacts: :class:`FingerContacts` from the ContactExtractor; read once per cycle,
             at the read.
+        hand_reading: :class:`HandReading` from the HandStateExtractor; latched with the
+            contacts (unconnected: unknown).
     Output ports:
         grip (4): for :class:`BarrettHandDriver`'s grip input.
         wrist_desired_state (4): yaw, approach and their rates, for the wrist servos.
         read_contacts: the contacts latched at the last read (palm frame), for the
             classifier's ``contacts``.
+        read_hand_reading: the hand's reading latched at the last read, for the
+            classifier's ``hand_reading``.
         grasp_count (1): grasps read so far, for the classifier's ``grasp_count``.
     State: discrete [latch time, yaw from, yaw to] and [grasps read]; abstract: the
-        contacts of the last read.
+        contacts and the hand's reading of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
@@ -245,6 +249,9 @@ class GraspCycler(LeafSystem):
         self._cycle = self.DeclareDiscreteState(np.array([-1e6, 0.0, 0.0]))
         self._count = self.DeclareDiscreteState(np.zeros(1))
         self._read = self.DeclareAbstractState(AbstractValue.Make(FingerContacts()))
+        self._hand_in = self.DeclareAbstractInputPort(
+            "hand_reading", AbstractValue.Make(HandReading()))
+        self._read_hand = self.DeclareAbstractState(AbstractValue.Make(HandReading()))
         # The place phase: how high the object is held (a sensor's), latched at the read.
         self._height_in = self.DeclareVectorInputPort("object_height", 1)
         self._place = self.DeclareDiscreteState(np.zeros(1))  # [depth to lower, m]
@@ -255,6 +262,7 @@ class GraspCycler(LeafSystem):
             "wrist_desired_state", 4, self._calc_wrist, prerequisites_of_calc=deps
         )
         self.DeclareStateOutputPort("read_contacts", self._read)
+        self.DeclareStateOutputPort("read_hand_reading", self._read_hand)
         self.DeclareStateOutputPort("grasp_count", self._count)
         t = self._timing
         self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch, self._latch)
@@ -293,6 +301,9 @@ class GraspCycler(LeafSystem):
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
         read = FingerContacts(c.position.copy(), c.normal.copy(), c.force.copy(), c.valid.copy())
         state.get_mutable_abstract_state(self._read).set_value(read)
+        h = self._hand_in.Eval(context) if self._hand_in.HasValue(context) else HandReading()
+        state.get_mutable_abstract_state(self._read_hand).set_value(
+            HandReading(h.palm_height, h.finger_joints.copy(), h.palm_contact))
         count = context.get_discrete_state(self._count).get_value()
         state.get_mutable_discrete_state(self._count).SetFromVector(count + 1.0)
 

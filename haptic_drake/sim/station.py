@@ -12,6 +12,8 @@ the plant and scene graph (hand on the wrist, table, object), the
     output grasp_count (1)        grasps read so far
     output object_yaw (1)         the object's yaw, as a pose sensor on the table gives it
     output hand.state             the hand's joint positions and velocities (its encoders)
+    output hand.reading           HandReading latched at each read (palm height, finger
+                                  joints, palm contact: HandStateExtractor)
     output wrist.state            the wrist's yaw and approach and their rates
 
 :class:`ReplayStation` answers the same ports from a grasp database
@@ -41,6 +43,7 @@ from haptic_drake.config import GraspConfig
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
 from haptic_drake.sim.hand import BarrettHandDriver
+from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.placement import place_object, placement, validate_between
 from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectYawSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
@@ -50,10 +53,11 @@ CLASSIFY_DELAY = 1.0 / 64.0
 step grid)."""
 STATION_SYSTEM_NAMES = (
     "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
-    "object_yaw_sensor", "object_height_sensor",
+    "object_yaw_sensor", "object_height_sensor", "hand_state_extractor",
 )
 STATION_INPUTS = ("wrist.yaw_command",)
 STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state")
+STATION_OUTPUTS += ("hand.reading",)  # the hand's reading at each read (HandStateExtractor)
 
 
 @dataclass(frozen=True)
@@ -73,7 +77,7 @@ class GraspStation(Diagram):
     Parameters: the object (YCB id or alias), the physics and grasp cycle
     (:class:`GraspConfig`), the loop timing (:class:`LoopCycleConfig`), and a Meshcat to
     draw in (headless if None). Handles to the parts: ``scene`` (plant, joints, bodies),
-    ``driver``, ``cycler``, ``extractor``, ``yaw_sensor``; ``schedule`` for the
+    ``driver``, ``cycler``, ``extractor``, ``yaw_sensor``, ``hand_state``; ``schedule`` for the
     recognition systems.
     """
 
@@ -125,6 +129,14 @@ class GraspStation(Diagram):
         builder.ExportOutput(sensor.GetOutputPort("object_yaw"), "object_yaw")
         builder.ExportOutput(plant.get_state_output_port(scene.hand), "hand.state")
         builder.ExportOutput(plant.get_state_output_port(scene.wrist), "wrist.state")
+        hand_state = builder.AddNamedSystem("hand_state_extractor", HandStateExtractor(
+            plant, scene.hand, scene.wrist, scene.approach_joint, scene.object_body,
+            config.contacts))
+        connect(plant.get_state_output_port(scene.hand), hand_state.GetInputPort("hand_state"))
+        connect(plant.get_state_output_port(scene.wrist), hand_state.GetInputPort("wrist_state"))
+        connect(plant.get_contact_results_output_port(), hand_state.GetInputPort("contact_results"))
+        connect(hand_state.GetOutputPort("hand_reading"), cycler.GetInputPort("hand_reading"))
+        builder.ExportOutput(cycler.GetOutputPort("read_hand_reading"), "hand.reading")
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
@@ -133,6 +145,7 @@ class GraspStation(Diagram):
         self.scene: GraspScene = scene
         self.config, self.loop = config, loop
         self.driver, self.cycler, self.extractor, self.yaw_sensor = driver, cycler, extractor, sensor
+        self.hand_state = hand_state
         t = cycler.timing
         self.schedule = GraspSchedule(t.period, t.first_latch - loop.choose_lead,
                                       t.first_latch + t.read + CLASSIFY_DELAY)
@@ -153,7 +166,8 @@ class GraspStation(Diagram):
 
 class ReplayStation(Diagram):
     """A grasp database behind a GraspStation's ports (``wrist.yaw_command`` in;
-    ``contacts``, ``grasp_count``, ``object_yaw`` and ``row`` out): the recorded grasp
+    ``contacts``, ``grasp_count``, ``object_yaw``, ``row`` and ``hand.reading`` out: the
+    row's hand state, unknown in a database without it): the recorded grasp
     nearest each command, one per ``period`` s. The default Context replays
     ``object_name``."""
 
@@ -167,6 +181,7 @@ class ReplayStation(Diagram):
         builder.ExportInput(source.GetInputPort("grasp_yaw"), "wrist.yaw_command")
         for port in ("contacts", "grasp_count", "object_yaw", "row"):
             builder.ExportOutput(source.GetOutputPort(port), port)
+        builder.ExportOutput(source.GetOutputPort("hand_reading"), "hand.reading")
         builder.BuildInto(self)
         self.source = source
         self.schedule = GraspSchedule(period, 0.0, period / 2)
