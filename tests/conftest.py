@@ -65,6 +65,8 @@ SLOW_TESTS = (
     "tests/sim/test_hand.py::test_free_closing_keeps_distal_at_one_third_of_proximal",
     "tests/sim/test_hand.py::test_torque_switch_targets_always_within_joint_limits",
     "tests/sim/test_hand.py::test_user_built_diagram_grasps_a_box",
+    "tests/sim/test_hand_state.py::test_a_real_grasp_reads_the_commanded_height_and_the_width_in_the_joints",
+    "tests/sim/test_hand_state.py::test_the_station_latches_the_reading_at_the_read",
     "tests/sim/test_physics_loop.py::test_closed_loop_identifies_the_foam_brick",
     "tests/sim/test_physics_loop.py::test_keep_leaves_the_object_where_the_grasp_put_it",
     "tests/sim/test_physics_loop.py::test_identify_physics_json_and_picture",
