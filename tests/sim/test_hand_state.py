@@ -15,7 +15,7 @@ import pytest
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 
-from haptic_drake.contact_types import FINGER_NAMES, GraspPose, HandReading
+from haptic_drake.contact_types import FINGER_NAMES, FingerContacts, GraspPose, HandReading
 from haptic_drake.sim.grasp import GraspRunner, initialize_grasp
 from haptic_drake.sim.hand_state import palm_pad_index
 from haptic_drake.sim.scene import palm_surface_at_end
@@ -130,3 +130,42 @@ def test_the_station_latches_the_reading_at_the_read():
     simulator.AdvanceTo(t.first_latch + t.read + 0.2)  # released, lifting: the latch holds
     again = station.GetOutputPort("hand.reading").Eval(context)
     np.testing.assert_array_equal(again.finger_joints, reading.finger_joints)
+
+
+def _cycler():
+    from haptic_drake.config import GraspConfig
+    from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
+
+    config = GraspConfig()
+    return GraspCycler(config.cycle, LoopCycleConfig(), config.scene.approaches[BRICK], 0.05)
+
+
+def test_the_cycler_latches_the_reading_at_the_read_and_holds_it():
+    cycler = _cycler()
+    context = cycler.CreateDefaultContext()
+    cycler.GetInputPort("grasp_yaw").FixValue(context, [0.0])
+    cycler.GetInputPort("contacts").FixValue(context, FingerContacts())
+    first = HandReading(0.12, np.full((3, 2), 0.5), True)
+    port = cycler.GetInputPort("hand_reading")
+    port.FixValue(context, first)
+    t = cycler.timing
+    simulator = Simulator(cycler, context)
+    simulator.AdvanceTo(t.first_latch + t.read - 1e-3)
+    assert not cycler.GetOutputPort("read_hand_reading").Eval(context).known  # not read yet
+    simulator.AdvanceTo(t.first_latch + t.read + 1e-3)
+    port.FixValue(context, HandReading(0.2, np.zeros((3, 2)), False))  # the hand moves on
+    simulator.AdvanceTo(t.first_latch + t.read + 0.1)
+    got = cycler.GetOutputPort("read_hand_reading").Eval(context)
+    assert got.palm_height == 0.12 and got.palm_contact
+    np.testing.assert_array_equal(got.finger_joints, first.finger_joints)
+
+
+def test_an_unconnected_hand_reading_latches_unknown():
+    cycler = _cycler()
+    context = cycler.CreateDefaultContext()
+    cycler.GetInputPort("grasp_yaw").FixValue(context, [0.0])
+    cycler.GetInputPort("contacts").FixValue(context, FingerContacts())
+    t = cycler.timing
+    Simulator(cycler, context).AdvanceTo(t.first_latch + t.read + 1e-3)
+    assert cycler.grasps_read(context) == 1
+    assert not cycler.GetOutputPort("read_hand_reading").Eval(context).known
