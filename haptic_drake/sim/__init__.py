@@ -12,6 +12,7 @@ from haptic_drake.sim.grasp import (
     validate_yaw,
 )
 from haptic_drake.sim.hand import BarrettHandDriver
+from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.placement import BETWEEN, place_object, placement
 from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectYawSensor
 from haptic_drake.sim.scene import (
@@ -29,3 +30,4 @@ __all__ = [
     "build_grasp_diagram", "place_object", "placement", "reduce_patches", "turn_lift",
     "validate_yaw", "ObjectHeightSensor", "GraspStation", "ReplayStation", "initialize",
 ]
+__all__ += ["HandStateExtractor"]

@@ -96,8 +96,6 @@ class HandStateExtractor(LeafSystem):
         self._object_geometries = frozenset(plant.GetCollisionGeometriesForBody(object_body))
         if not self._object_geometries:
             raise ValueError(f"object body {object_body.name()!r} has no collision geometry")
-        self._palm_index = int(palm.index())
-        self._object_index = int(object_body.index())
 
         nq_hand = plant.num_positions(hand) + plant.num_velocities(hand)
         nq_wrist = plant.num_positions(wrist) + plant.num_velocities(wrist)
@@ -132,7 +130,8 @@ class HandStateExtractor(LeafSystem):
                 areas = np.fromiter((surface.area(f) for f in range(n)), float, n)
                 normal = areas @ np.array([surface.face_normal(f) for f in range(n)])
                 norm = np.linalg.norm(normal)
-                if norm > 0 and abs(info.F_Ac_W().translational() @ normal) / norm >= self._min_force:
+                force = abs(info.F_Ac_W().translational() @ normal) / norm if norm > 0 else 0.0
+                if force >= self._min_force:
                     return True
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
