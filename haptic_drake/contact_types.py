@@ -90,3 +90,15 @@ class GraspOutcome:
     read_time: float | None = None
     """When the contacts were read (s into the cycle) with the settled read
     (``cycle.settle``); None for the fixed read at the config's ``read_time``."""
+
+
+@dataclass(frozen=True)
+class HandReading:
+    """What the hand knows beyond its contacts, at the read (numpy only)."""
+
+    palm_height: float = float("nan")
+    """Palm surface above the support at the read, metres; NaN unknown."""
+    finger_joints: np.ndarray = field(default_factory=lambda: _nan((3, 2)))
+    """(3, 2) joint angles, rad: [F1, F2, F3] x [proximal, distal]; NaN unknown."""
+    palm_contact: bool = False
+    """The palm touched the object at the read."""

@@ -12,9 +12,10 @@ from pydrake.systems.framework import (
     LeafSystem,
 )
 
-from haptic_drake.contact_types import FingerContacts
+from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import validate_threshold
+from haptic_drake.recognition.features import MAX_ACTIONS
 from haptic_drake.recognition.likelihood import bayes_update
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
@@ -46,16 +47,25 @@ class PPFClassifier(LeafSystem):
             contacts port holds only the last grasp's contacts): a jump by more, a count
             that goes down or one that is not whole raises :class:`GraspCountError`,
             naming the counts, instead of losing grasps.
+        hand_reading: :class:`HandReading` of the grasp (what the hand knows beyond its
+            contacts). Optional: required only when the method uses a hand-state family
+            (``height``, ``joints``, ``palm``); an update without it then raises.
+        grasp_action (1): the action index of the grasp (its keys carry it). Optional:
+            unconnected means action 0.
     Output ports:
         belief (M): P(o | Z_1..t) over ``recognizer.objects`` (uniform before any grasp).
         decision (1): index of the decided object, -1 while no belief passes the threshold.
         confidence (1): the largest belief.
         grasps_used (1): how many grasps the belief has consumed.
-    State (discrete): belief (M); [grasps consumed] (a count, exact in a double).
+        grasps_ignored (1): how many of them had fewer than two valid fingers (no finger
+            pair: the belief was left unchanged, whatever the method).
+    State (discrete): belief (M); [grasps consumed, grasps ignored] (counts, exact in
+        doubles).
     Context parameter (abstract): the noise seed, a Python int (exact at any size).
     Events: a periodic discrete update every ``poll_period`` s at ``poll_offset``: when
         ``grasp_count`` grew, draw N noisy samples of the contacts (seeded by the seed and
-        the grasp number), key them, look them up, and apply Eq. 3. Also forced.
+        the grasp number; the hand reading's from a stream of its own), key them per
+        feature family, look them up, and apply Eq. 3. Also forced.
     Parameters: the trained :class:`Recognizer` and the threshold beta.
     """
 
@@ -72,8 +82,12 @@ class PPFClassifier(LeafSystem):
             "contacts", AbstractValue.Make(FingerContacts())
         )
         self._grasp_count = self.DeclareVectorInputPort("grasp_count", 1)
+        self._hand = self.DeclareAbstractInputPort(
+            "hand_reading", AbstractValue.Make(HandReading())
+        )
+        self._action = self.DeclareVectorInputPort("grasp_action", 1)
         self._belief = self.DeclareDiscreteState(np.full(M, 1.0 / M))
-        self._counters = self.DeclareDiscreteState(np.zeros(1))  # [grasps used]
+        self._counters = self.DeclareDiscreteState(np.zeros(2))  # [grasps used, ignored]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self.DeclareStateOutputPort("belief", self._belief)
         deps = {self.discrete_state_ticket(self._belief)}
@@ -83,6 +97,11 @@ class PPFClassifier(LeafSystem):
         )
         self.DeclareVectorOutputPort(
             "grasps_used", 1, self._calc_grasps_used,
+            prerequisites_of_calc={self.discrete_state_ticket(self._counters)},
+        )
+        self.DeclareVectorOutputPort(
+            "grasps_ignored", 1,
+            lambda c, out: out.SetAtIndex(0, self.grasps_ignored(c)),
             prerequisites_of_calc={self.discrete_state_ticket(self._counters)},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, poll_offset, self._update)
@@ -109,6 +128,10 @@ class PPFClassifier(LeafSystem):
     def grasps_used(self, context: Context) -> int:
         return int(context.get_discrete_state(self._counters).get_value()[0])
 
+    def grasps_ignored(self, context: Context) -> int:
+        """Grasps consumed that had fewer than two valid fingers (belief unchanged)."""
+        return int(context.get_discrete_state(self._counters).get_value()[1])
+
     def decision(self, context: Context) -> int:
         return decide(context.get_discrete_state(self._belief).get_value(), self._threshold)
 
@@ -134,12 +157,33 @@ class PPFClassifier(LeafSystem):
                 "grasp period, offset after its update)"
             )
         contacts = self._contacts.Eval(context)
-        rng = np.random.default_rng([self.seed(context), finished])
-        likelihood = self._recognizer.likelihood(contacts, rng)
+        seed = self.seed(context)
+        rng = np.random.default_rng([seed, finished])
+        hand = None
+        if self._recognizer.needs_hand:
+            if not self._hand.HasValue(context):
+                raise HapticDrakeError(
+                    f"PPFClassifier: method {self._recognizer.config.features.method} needs "
+                    "its hand_reading input port connected (a HandStateExtractor's, or the "
+                    "station's hand.reading)")
+            hand = self._hand.Eval(context)
+        action = self._action_of(context)
+        likelihood = self._recognizer.likelihood(
+            contacts, rng, hand, action, np.random.default_rng([seed, finished, 1]))
         belief = context.get_discrete_state(self._belief).get_value()
         state.set_value(self._belief, bayes_update(belief, likelihood))
-        state.set_value(self._counters, np.array([float(finished)]))
+        ignored = self.grasps_ignored(context) + int(np.count_nonzero(contacts.valid) < 2)
+        state.set_value(self._counters, np.array([float(finished), float(ignored)]))
         return EventStatus.Succeeded()
+
+    def _action_of(self, context: Context) -> int:
+        if not self._action.HasValue(context):
+            return 0
+        value = float(self._action.Eval(context)[0])
+        if not (value.is_integer() and 0 <= value < MAX_ACTIONS):
+            raise HapticDrakeError(f"PPFClassifier: grasp_action must be a whole action index in "
+                                   f"0..{MAX_ACTIONS - 1}, got {value!r}")
+        return int(value)
 
     def _calc_decision(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, self.decision(context))

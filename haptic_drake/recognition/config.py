@@ -17,6 +17,34 @@ METHODS = ("PN", "P", "triangle")
 only (the paper's P); triangle: the three side lengths of the contact triangle as one
 joint key (a stronger positions-only variant)."""
 
+HAND_FAMILIES = ("height", "joints", "palm")
+"""Hand-state feature families (what the hand knows beyond its contacts): height, the palm
+height above the support at the read; joints, the finger joint angles at the read (one
+key per finger); palm, whether the palm touched the object."""
+
+FAMILIES = METHODS + HAND_FAMILIES
+"""Every feature family, in the order of their key tags (bits 60..63 of a key)."""
+
+
+def method_families(method: str) -> tuple[str, ...]:
+    """The feature families of a ``--method``: one family (``PN``, ``height``) or a
+    ``+`` combination (``PN+height+joints``), each family at most once."""
+    names = tuple(str(method).split("+"))
+    unknown = [n for n in names if n not in FAMILIES]
+    if not method or unknown:
+        raise ConfigError(
+            f"unknown method {method!r}; choose one of {', '.join(FAMILIES)} or a "
+            "combination joined by '+' (e.g. PN+height)")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"method {method!r} names a feature family twice")
+    return names
+
+
+def validate_method(method: str) -> str:
+    """``method`` if it names known families, else one ConfigError listing the choices."""
+    method_families(method)
+    return method
+
 LIKELIHOODS = ("votes", "naive_bayes")
 """votes: the paper's vote ratio (Eq. 2); naive_bayes: smoothed per-object key
 frequencies, tempered (see :mod:`haptic_drake.recognition.likelihood`)."""
@@ -35,6 +63,12 @@ class NoiseConfig:
     position_mm: float = 2.0
     normal_deg: float = 5.0
     samples: int = 50
+    height_mm: float = 2.0
+    """Gaussian noise on the palm height (the ``height`` family), mm."""
+    joint_deg: float = 1.0
+    """Gaussian noise on each finger joint angle (the ``joints`` family), degrees."""
+    palm_flip: float = 0.01
+    """Probability that a noisy sample reads the palm contact the other way (``palm``)."""
 
     def validate(self) -> None:
         check_fields(self, "noise")
@@ -42,6 +76,11 @@ class NoiseConfig:
             raise ConfigError(
                 "noise: position_mm and normal_deg must be >= 0 and samples >= 1, got "
                 f"{self.position_mm}, {self.normal_deg}, {self.samples}"
+            )
+        if not (self.height_mm >= 0 and self.joint_deg >= 0 and 0.0 <= self.palm_flip <= 0.5):
+            raise ConfigError(
+                "noise: height_mm and joint_deg must be >= 0 and palm_flip in [0, 0.5], got "
+                f"{self.height_mm}, {self.joint_deg}, {self.palm_flip}"
             )
 
 
@@ -56,19 +95,28 @@ class FeatureConfig:
     smaller normal angle first) and the pair label is dropped.
     """
 
-    method: str = choice("PN", METHODS, "method")
+    method: str = "PN"
+    """One feature family of :data:`FAMILIES` or a ``+`` combination (``PN+height``)."""
     distance_step_mm: float = 4.0
     angle_step_deg: float = 12.0
     finger_labels: bool = True
+    height_step_mm: float = 4.0
+    """Bin of the palm height (the ``height`` family), mm."""
+    joint_step_deg: float = 3.0
+    """Bin of each finger joint angle (the ``joints`` family), degrees."""
 
     def validate(self) -> None:
         check_fields(self, "features")
-        if self.method not in METHODS:
-            raise ConfigError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
+        validate_method(self.method)
         if not (self.distance_step_mm > 0 and self.angle_step_deg >= 180.0 / 255):
             raise ConfigError(
                 "features: distance_step_mm must be > 0 and angle_step_deg >= 0.71 (8-bit "
                 f"bins), got {self.distance_step_mm} and {self.angle_step_deg}"
+            )
+        if not (self.height_step_mm > 0 and self.joint_step_deg >= 180.0 / 255):
+            raise ConfigError(
+                "features: height_step_mm must be > 0 and joint_step_deg >= 0.71 (8-bit "
+                f"bins), got {self.height_step_mm} and {self.joint_step_deg}"
             )
 
 

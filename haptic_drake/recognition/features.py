@@ -12,13 +12,22 @@ Keys are int64. Their layout (high to low bits) is one of::
 
 ``pair`` is the finger pair (0: F1-F2, 1: F1-F3, 2: F2-F3) with ``finger_labels``, else
 0; bins are ``floor(value / step)``, distances in millimetres, angles in degrees.
+
+The hand-state families (what the hand knows beyond its contacts) have keys of their own::
+
+    height    [family 4][action 8 at bit 48][palm height 16]
+    joints    [family 4][action 8 at bit 48][finger 2 at bit 40][proximal 8][distal 8]
+    palm      [family 4][action 8 at bit 48][palm contact 1]
+
+Every key carries the grasp's action index in bits 48..55 (no contact key uses them):
+action 0 leaves a key exactly as it was before actions existed.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from haptic_drake.recognition.config import METHODS, FeatureConfig, NoiseConfig
+from haptic_drake.recognition.config import FAMILIES, METHODS, FeatureConfig, NoiseConfig
 
 PAIRS: tuple[tuple[int, int], ...] = ((0, 1), (0, 2), (1, 2))
 """Finger pairs (i, j), i < j, with d = m_j - m_i: F1-F2, F1-F3, F2-F3."""
@@ -26,6 +35,10 @@ _I = np.array([i for i, _ in PAIRS])
 _J = np.array([j for _, j in PAIRS])
 _DIST_BITS, _ANGLE_BITS = 16, 8
 _METHOD_SHIFT = 60
+ACTION_SHIFT = 48
+"""The action index of a grasp sits in key bits 48..55 (8 bits: up to 256 actions)."""
+MAX_ACTIONS = 256
+_FINGER_SHIFT = 40
 
 
 def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -104,26 +117,95 @@ def _bins(values: np.ndarray, step: float, bits: int) -> np.ndarray:
     return np.clip(np.floor(values / step), 0, 2**bits - 1).astype(np.int64)
 
 
-def keys_per_grasp(config: FeatureConfig) -> int:
+def keys_per_grasp(config: FeatureConfig, family: str | None = None) -> int:
     """How many keys one noisy sample of a three-finger grasp gives (3 pairs, or 1)."""
-    return 1 if config.method == "triangle" else len(PAIRS)
+    family = config.method if family is None else family
+    return 1 if family in ("triangle", "height", "palm") else len(PAIRS)
+
+
+def with_action(keys: np.ndarray, action: np.ndarray | int) -> np.ndarray:
+    """Keys tagged with their grasp's action index (broadcast), in bits 48..55; action 0
+    returns the keys unchanged."""
+    action = np.asarray(action, dtype=np.int64)
+    if not action.any():
+        return keys
+    return keys | (action << ACTION_SHIFT)
+
+
+def family_tag(family: str) -> np.int64:
+    """The top bits (60..63) that name a key's feature family."""
+    return np.int64(FAMILIES.index(family)) << _METHOD_SHIFT
+
+
+def family_of_keys(keys: np.ndarray) -> np.ndarray:
+    """Index into :data:`FAMILIES` of each key."""
+    return np.asarray(keys, dtype=np.int64) >> _METHOD_SHIFT
+
+
+def sample_noisy_hand(
+    palm_height: np.ndarray, finger_joints: np.ndarray, palm_contact: np.ndarray,
+    noise: NoiseConfig, rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``noise.samples`` noisy copies of hand readings: heights ``(...)`` -> ``(..., S)``
+    (Gaussian, ``height_mm``), joints ``(..., 3, 2)`` -> ``(..., S, 3, 2)`` (Gaussian,
+    ``joint_deg`` each), palm contact ``(...)`` -> ``(..., S)`` (each sample flipped with
+    probability ``palm_flip``). NaN (unknown) stays NaN. All randomness from ``rng``."""
+    h = np.asarray(palm_height, dtype=float)[..., None]
+    j = np.asarray(finger_joints, dtype=float)[..., None, :, :]
+    c = np.asarray(palm_contact, dtype=bool)[..., None]
+    S = noise.samples
+    h = h + rng.normal(0.0, noise.height_mm * 1e-3, h.shape[:-1] + (S,))
+    j = j + rng.normal(0.0, np.radians(noise.joint_deg), j.shape[:-3] + (S, 3, 2))
+    flip = rng.random(c.shape[:-1] + (S,)) < noise.palm_flip
+    return h, j, c ^ flip
+
+
+def hand_keys(
+    family: str, palm_height: np.ndarray, finger_joints: np.ndarray,
+    palm_contact: np.ndarray, config: FeatureConfig,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Keys of one hand-state family for readings of leading shape ``(...)``: heights
+    ``(...)``, joints ``(..., 3, 2)`` rad, palm contact ``(...)``. Returns ``(keys,
+    usable)`` of shape ``(..., K)``: K = 1 (height, palm) or 3 (joints: one key per
+    finger, so a finger whose joints are unknown drops only its own key). Unknown (NaN)
+    readings are not usable."""
+    tag = family_tag(family)
+    if family == "height":
+        h = np.asarray(palm_height, dtype=float)[..., None]
+        usable = np.isfinite(h)
+        with np.errstate(invalid="ignore"):
+            b = _bins(np.nan_to_num(h * 1e3), config.height_step_mm, _DIST_BITS)
+        return tag | b, usable
+    if family == "joints":
+        j = np.degrees(np.asarray(finger_joints, dtype=float))
+        usable = np.isfinite(j).all(axis=-1)
+        b = _bins(np.nan_to_num(j), config.joint_step_deg, _ANGLE_BITS)
+        finger = np.arange(3, dtype=np.int64) << _FINGER_SHIFT
+        return tag | finger | (b[..., 0] << 8) | b[..., 1], usable
+    if family == "palm":
+        c = np.asarray(palm_contact, dtype=bool)[..., None]
+        return tag | c.astype(np.int64), np.ones(c.shape, dtype=bool)
+    raise ValueError(f"not a hand-state family: {family!r}")
 
 
 def grasp_keys(
-    position: np.ndarray, normal: np.ndarray, valid: np.ndarray, config: FeatureConfig
+    position: np.ndarray, normal: np.ndarray, valid: np.ndarray, config: FeatureConfig,
+    family: str | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Hash keys of contacts ``(..., 3, 3)`` with finger validity ``(..., 3)``.
 
     Returns ``(keys, usable)``, both of shape ``(..., K)`` (K from
     :func:`keys_per_grasp`): a key is usable when its fingers are valid (PN, P: the two
     fingers of the pair; triangle: all three). Keys where ``usable`` is False are
-    meaningless and must be dropped.
+    meaningless and must be dropped. ``family``: the contact family to key (default
+    ``config.method``, which must then be one of :data:`METHODS`).
     """
-    method = METHODS.index(config.method)
+    family = config.method if family is None else family
+    method = METHODS.index(family)
     tag = np.int64(method) << _METHOD_SHIFT
     ok = pair_valid(valid)
     with np.errstate(invalid="ignore"):
-        if config.method == "triangle":
+        if family == "triangle":
             d = np.nan_to_num(pair_distances(position) * 1e3)
             if not config.finger_labels:
                 d = np.sort(d, axis=-1)
@@ -133,7 +215,7 @@ def grasp_keys(
         pair = np.broadcast_to(np.arange(len(PAIRS), dtype=np.int64), ok.shape)
         if not config.finger_labels:
             pair = np.zeros_like(pair)
-        if config.method == "P":
+        if family == "P":
             d = np.nan_to_num(pair_distances(position) * 1e3)
             keys = tag | (pair << 56) | (_bins(d, config.distance_step_mm, _DIST_BITS) << 24)
             return keys, ok

@@ -13,6 +13,13 @@ Two likelihoods, selectable by name (``LikelihoodConfig.name``):
     "unseen" key), so an unseen key costs every object the same small probability. The
     N samples of one grasp are noisy copies of one measurement, so their log-likelihood
     is tempered by ``evidence_per_grasp / N``: one grasp weighs as one observation, not N.
+
+A method of several feature families (``PN+height``) has one key table per family, and
+the families are taken as independent given the object: their likelihoods multiply
+(:func:`combine_likelihoods`). With ``votes`` that is the product of the per-family vote
+ratios, renormalised; with ``naive_bayes`` the sum of the per-family tempered
+log-likelihoods (each family tempered on its own), normalised. A family without
+evidence in a grasp (no usable key, no vote) is left out of the product.
 """
 
 from __future__ import annotations
@@ -71,3 +78,21 @@ def bayes_update(belief: np.ndarray, likelihood: np.ndarray | None) -> np.ndarra
     if not np.isfinite(total) or total <= 0:
         return belief.copy()
     return posterior / total
+
+
+def combine_likelihoods(likelihoods: list[np.ndarray | None]) -> np.ndarray | None:
+    """The product of the families' P(Z | o) (each summing to 1), renormalised; families
+    without evidence (None) are left out, None when none has any. One family is returned
+    as it is. The product is taken in logs, so that many small factors cannot underflow."""
+    present = [np.asarray(p, dtype=float) for p in likelihoods if p is not None]
+    if not present:
+        return None
+    if len(present) == 1:
+        return present[0]
+    with np.errstate(divide="ignore"):
+        log_l = np.sum([np.log(p) for p in present], axis=0)
+    top = log_l.max()
+    if not np.isfinite(top):
+        return None  # every object ruled out by some family: no usable evidence
+    p = np.exp(log_l - top)
+    return p / p.sum()

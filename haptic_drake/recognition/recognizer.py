@@ -8,15 +8,22 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
-from haptic_drake.contact_types import FINGER_NAMES, FingerContacts
+from haptic_drake.contact_types import FINGER_NAMES, FingerContacts, HandReading
 from haptic_drake.errors import HapticDrakeError
-from haptic_drake.recognition.config import RecognitionConfig
-from haptic_drake.recognition.features import grasp_keys, sample_noisy_contacts
-from haptic_drake.recognition.likelihood import grasp_likelihood
+from haptic_drake.recognition.config import HAND_FAMILIES, RecognitionConfig, method_families
+from haptic_drake.recognition.features import (
+    grasp_keys,
+    hand_keys,
+    sample_noisy_contacts,
+    sample_noisy_hand,
+    with_action,
+)
+from haptic_drake.recognition.likelihood import combine_likelihoods, grasp_likelihood
 from haptic_drake.recognition.tables import KeyTable, build_table
 
 
@@ -62,19 +69,91 @@ class Recognizer:
     def objects(self) -> tuple[str, ...]:
         return self.table.objects
 
+    @cached_property
+    def _family_tables(self) -> dict[str, KeyTable]:
+        return {f: self.table.family(f) for f in method_families(self.config.features.method)}
+
+    def family_table(self, family: str) -> KeyTable:
+        """The key table of one of the method's feature families."""
+        return self._family_tables[family]
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        """The method's feature families (``PN+height`` -> ``("PN", "height")``)."""
+        return method_families(self.config.features.method)
+
+    @property
+    def needs_hand(self) -> bool:
+        """True when the method uses a hand-state family (it then needs a HandReading)."""
+        return any(f in HAND_FAMILIES for f in self.families)
+
     def sample_keys(
         self, position: np.ndarray, normal: np.ndarray, valid: np.ndarray,
-        rng: np.random.Generator,
+        rng: np.random.Generator, action: int = 0,
     ) -> np.ndarray:
-        """Usable keys of fresh noisy samples of one grasp, flat (paper section IV-C)."""
+        """Usable contact keys of fresh noisy samples of one grasp, flat (paper section
+        IV-C), every contact family of the method in turn, tagged with ``action``."""
         p, n = sample_noisy_contacts(position, normal, self.config.noise, rng)
         v = np.broadcast_to(np.asarray(valid, dtype=bool), p.shape[:-1])
-        keys, usable = grasp_keys(p, n, v, self.config.features)
-        return keys[usable]
+        found = []
+        for family in self.families:
+            if family not in HAND_FAMILIES:
+                keys, usable = grasp_keys(p, n, v, self.config.features, family)
+                found.append(with_action(keys[usable], action))
+        if not found:
+            return np.zeros(0, dtype=np.int64)
+        return found[0] if len(found) == 1 else np.concatenate(found)
 
-    def likelihood(self, contacts: FingerContacts, rng: np.random.Generator) -> np.ndarray | None:
+    def grasp_likelihood(
+        self, position: np.ndarray, normal: np.ndarray, valid: np.ndarray,
+        rng: np.random.Generator, hand: HandReading | None = None, action: int = 0,
+        hand_rng: np.random.Generator | None = None,
+    ) -> np.ndarray | None:
+        """P(Z | o) of one grasp from its contacts (noise from ``rng``), its hand reading
+        (noise from ``hand_rng``) and its action; each family's likelihood from its own
+        key table, multiplied (:func:`~haptic_drake.recognition.likelihood.combine_likelihoods`).
+        None when the grasp carries no evidence: fewer than two valid fingers (whatever
+        the method), or no family with a usable key that was ever seen."""
+        config, samples = self.config, self.config.noise.samples
+        per_family: list[np.ndarray | None] = []
+        contact = [f for f in self.families if f not in HAND_FAMILIES]
+        if contact:  # drawn even for a grasp without evidence: the stream stays as it was
+            p, n = sample_noisy_contacts(position, normal, config.noise, rng)
+            v = np.broadcast_to(np.asarray(valid, dtype=bool), p.shape[:-1])
+            for family in contact:
+                keys, usable = grasp_keys(p, n, v, config.features, family)
+                per_family.append(grasp_likelihood(
+                    self.family_table(family), with_action(keys[usable], action),
+                    config.likelihood, samples))
+        if np.count_nonzero(valid) < 2:
+            return None
+        hand_families = [f for f in self.families if f in HAND_FAMILIES]
+        if hand_families:
+            if hand is None:
+                raise ContactsError(f"method {config.features.method} needs the hand reading "
+                                    "of each grasp (a HandReading), and none was given")
+            joints = np.asarray(hand.finger_joints, dtype=float)
+            if joints.shape != (3, 2):
+                raise ContactsError(f"hand reading: finger_joints must be 3 fingers x 2 "
+                                    f"joints, got {joints.shape}")
+            if hand_rng is None:
+                hand_rng = rng
+            h, j, c = sample_noisy_hand(float(hand.palm_height), joints, bool(hand.palm_contact),
+                                        config.noise, hand_rng)
+            for family in hand_families:
+                keys, usable = hand_keys(family, h, j, c, config.features)
+                per_family.append(grasp_likelihood(
+                    self.family_table(family), with_action(keys[usable], action),
+                    config.likelihood, samples))
+        return combine_likelihoods(per_family)
+
+    def likelihood(
+        self, contacts: FingerContacts, rng: np.random.Generator,
+        hand: HandReading | None = None, action: int = 0,
+        hand_rng: np.random.Generator | None = None,
+    ) -> np.ndarray | None:
         """P(Z | o) of one grasp, or None when it carries no evidence (fewer than two
-        valid fingers for PN/P, fewer than three for triangle, or no key ever seen)."""
+        valid fingers, fewer than three for triangle alone, or no key ever seen)."""
         check_contacts(contacts)
-        keys = self.sample_keys(contacts.position, contacts.normal, contacts.valid, rng)
-        return grasp_likelihood(self.table, keys, self.config.likelihood, self.config.noise.samples)
+        return self.grasp_likelihood(contacts.position, contacts.normal, contacts.valid, rng,
+                                     hand, action, hand_rng)

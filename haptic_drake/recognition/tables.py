@@ -27,8 +27,21 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.fileio import atomic_write
-from haptic_drake.recognition.config import FeatureConfig, NoiseConfig
-from haptic_drake.recognition.features import grasp_keys, sample_noisy_contacts
+from haptic_drake.recognition.config import (
+    FAMILIES,
+    HAND_FAMILIES,
+    FeatureConfig,
+    NoiseConfig,
+    method_families,
+)
+from haptic_drake.recognition.features import (
+    family_of_keys,
+    grasp_keys,
+    hand_keys,
+    sample_noisy_contacts,
+    sample_noisy_hand,
+    with_action,
+)
 
 TABLE_FORMAT = "haptic_drake.key_table"
 TABLE_FORMAT_VERSION = 1
@@ -87,6 +100,19 @@ class KeyTable:
         g = np.asarray(grasps, dtype=float)
         return g.max() / g
 
+    def family(self, name: str) -> KeyTable:
+        """The key table of one feature family (its keys carry the family's tag, so
+        they are one contiguous run of the sorted keys): what that family's likelihood
+        is computed from. Raises :class:`KeyTableError` when it has no key."""
+        tags = family_of_keys(self.keys)
+        k = FAMILIES.index(name)
+        lo, hi = np.searchsorted(tags, [k, k + 1])
+        if lo == hi:
+            raise KeyTableError(f"key table has no key of feature family {name!r}")
+        if lo == 0 and hi == self.keys.size:
+            return self
+        return KeyTable(self.keys[lo:hi], self.counts[lo:hi], self.objects, self.metadata)
+
     def votes(self, keys: np.ndarray) -> np.ndarray:
         """``(M,)`` the paper's votes: each key adds its training count to each object
         (scaled by :attr:`vote_weights` when the objects had unequal training sets)."""
@@ -103,6 +129,12 @@ def database_digest(dbs: Sequence[Any]) -> str:
         for name in ("object_index", "yaw_deg", "object_dx", "object_dy", "object_yaw_deg",
                      "position", "normal", "valid"):
             h.update(np.ascontiguousarray(getattr(db, name)).tobytes())
+        # The optional fields count only where present: an older file keeps its digest.
+        for name in ("action_index", "palm_height", "finger_joints", "palm_contact"):
+            value = getattr(db, name, None)
+            if value is not None:
+                h.update(name.encode())
+                h.update(np.ascontiguousarray(value).tobytes())
     return h.hexdigest()
 
 
@@ -111,6 +143,13 @@ def object_rng(seed: int, object_id: str, part: int = 0) -> np.random.Generator:
     independent of which other objects a table holds, so adding an object never changes
     another's counts."""
     return np.random.default_rng([int(seed), zlib.crc32(object_id.encode()), int(part)])
+
+
+def hand_rng(seed: int, object_id: str, part: int = 0) -> np.random.Generator:
+    """The hand-state noise stream of one object's training samples from database
+    ``part``: apart from the contact noise, so adding a hand-state family to a method
+    leaves its contact keys as they were."""
+    return np.random.default_rng([int(seed), zlib.crc32(object_id.encode()), int(part), 1])
 
 
 def table_metadata(
@@ -146,10 +185,17 @@ def build_table(
     over ``noise.samples`` noisy copies each (paper section IV-B). The databases are taken
     in :func:`~haptic_drake.data.training.training_order`, so their order does not matter."""
     from haptic_drake.data.training import training_objects, training_order
+    from haptic_drake.recognition.observations import hand_arrays, require_fields, row_actions
 
     features.validate()
     noise.validate()
     dbs = training_order(_as_list(dbs))
+    families = method_families(features.method)
+    contact = [f for f in families if f not in HAND_FAMILIES]
+    hand = [f for f in families if f in HAND_FAMILIES]
+    if hand:
+        for db in dbs:
+            require_fields(db, features.method)
     objects = training_objects(dbs) if objects is None else tuple(objects)
     missing = [o for o in objects if not any(o in db.objects for db in dbs)]
     if missing:
@@ -162,11 +208,23 @@ def build_table(
                 continue  # a database may add grasps of some objects only
             rows = db.object_index == db.objects.index(name)
             rows_of_object += int(rows.sum())
-            p, n = sample_noisy_contacts(db.position[rows], db.normal[rows], noise,
-                                         object_rng(seed, name, part))
-            valid = np.broadcast_to(db.valid[rows][:, None, :], p.shape[:-1])
-            keys, usable = grasp_keys(p, n, valid, features)
-            found.append(keys[usable])
+            actions = row_actions(db)[rows][:, None, None]
+            if contact:
+                p, n = sample_noisy_contacts(db.position[rows], db.normal[rows], noise,
+                                             object_rng(seed, name, part))
+                valid = np.broadcast_to(db.valid[rows][:, None, :], p.shape[:-1])
+                for family in contact:
+                    keys, usable = grasp_keys(p, n, valid, features, family)
+                    found.append(with_action(keys, actions)[usable])
+            if hand:
+                # A grasp with fewer than two fingers on the object is no evidence (as
+                # at recognition): its hand reading is not counted either.
+                enough = (np.count_nonzero(db.valid[rows], axis=1) >= 2)[:, None, None]
+                h, j, c = sample_noisy_hand(*hand_arrays(db, rows), noise,
+                                            hand_rng(seed, name, part))
+                for family in hand:
+                    keys, usable = hand_keys(family, h, j, c, features)
+                    found.append(with_action(keys, actions)[usable & enough])
         per_object.append(np.unique(np.concatenate(found), return_counts=True))
         grasps.append(rows_of_object)
     all_keys = np.unique(np.concatenate([k for k, _ in per_object]))

@@ -40,8 +40,8 @@ def test_ports_and_initial_state(dut):
     inputs = [classifier.get_input_port(i).get_name() for i in range(classifier.num_input_ports())]
     outputs = [classifier.get_output_port(i).get_name()
                for i in range(classifier.num_output_ports())]
-    assert inputs == ["contacts", "grasp_count"]
-    assert outputs == ["belief", "decision", "confidence", "grasps_used"]
+    assert inputs == ["contacts", "grasp_count", "hand_reading", "grasp_action"]
+    assert outputs == ["belief", "decision", "confidence", "grasps_used", "grasps_ignored"]
     context = classifier.CreateDefaultContext()
     np.testing.assert_array_equal(classifier.GetOutputPort("belief").Eval(context), [0.5, 0.5])
     assert classifier.GetOutputPort("decision").Eval(context)[0] == -1
