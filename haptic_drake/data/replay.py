@@ -9,6 +9,8 @@ object (``yaw_deg - object_yaw_deg``) is nearest to the commanded yaw relative t
 object as it lies now (``command - object_yaw``). On a ring database that is the exact
 trained pose; on a held-out database (every grasp with its own placement) it is the
 recorded grasp closest to what was asked, and the object then lies as that grasp left it.
+With several actions (database field ``action_index``) only the rows of the commanded
+action answer; a database without the field has every row at action 0.
 """
 
 from __future__ import annotations
@@ -20,8 +22,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 from haptic_drake.catalog import resolve_object
-from haptic_drake.contact_types import FingerContacts
+from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import HapticDrakeError
+from haptic_drake.recognition.observations import reading_of_row, row_actions
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:
@@ -35,9 +38,14 @@ class RecordedGraspSource(LeafSystem):
     Input ports:
         grasp_yaw (1): hand yaw of the next grasp (rad, world), e.g. the
             ExplorationController's output.
+        grasp_action (1): action index of the next grasp (the ExplorationController's
+            ``grasp_action``). Optional: unconnected means action 0.
     Output ports:
         contacts: :class:`FingerContacts` of the last grasp (palm frame), as the
             ContactExtractor gives them.
+        hand_reading: :class:`HandReading` of the last grasp's row (unknown where the
+            database has no hand-state fields, and before the first grasp).
+        action (1): action index of the last grasp's row (0 before the first).
         grasp_count (1): grasps finished so far.
         object_yaw (1): the object's yaw as the last grasp left it (rad).
         row (1): database row of the last grasp (-1 before the first).
@@ -54,10 +62,16 @@ class RecordedGraspSource(LeafSystem):
         super().__init__()
         self._db = db
         self._rows = [np.flatnonzero(db.object_index == k) for k in range(len(db.objects))]
-        self._relative = [
-            np.radians(db.yaw_deg[r] - db.object_yaw_deg[r]) for r in self._rows
-        ]
+        self._row_actions = row_actions(db)
+        # Per (object, action): its rows and their yaws relative to the object.
+        self._by_action: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        for k, rows in enumerate(self._rows):
+            for a in np.unique(self._row_actions[rows]):
+                r = rows[self._row_actions[rows] == a]
+                self._by_action[(k, int(a))] = (
+                    r, np.radians(db.yaw_deg[r] - db.object_yaw_deg[r]))
         self._command = self.DeclareVectorInputPort("grasp_yaw", 1)
+        self._action = self.DeclareVectorInputPort("grasp_action", 1)
         self._state = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0]))  # [row, count, yaw]
         # The default Context replays ``object_name`` (default: the first object).
         self._object = self.DeclareAbstractParameter(AbstractValue.Make(
@@ -72,6 +86,14 @@ class RecordedGraspSource(LeafSystem):
                 name, 1, lambda c, out, i=index: out.SetAtIndex(0, self._value(c, i)),
                 prerequisites_of_calc=deps,
             )
+        self.DeclareAbstractOutputPort(
+            "hand_reading", lambda: AbstractValue.Make(HandReading()), self._calc_hand,
+            prerequisites_of_calc=deps,
+        )
+        self.DeclareVectorOutputPort(
+            "action", 1, lambda c, out: out.SetAtIndex(0, self._action_of_last(c)),
+            prerequisites_of_calc=deps,
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
 
@@ -107,13 +129,37 @@ class RecordedGraspSource(LeafSystem):
     def _update(self, context: Context, state: DiscreteValues) -> None:
         _, count, object_yaw = context.get_discrete_state(self._state).get_value()
         k = context.get_abstract_parameter(self._object).get_value()
+        action = self._commanded_action(context)
+        found = self._by_action.get((k, action))
+        if found is None:
+            have = sorted(a for kk, a in self._by_action if kk == k)
+            raise HapticDrakeError(
+                f"the test database has no grasps of {self._db.objects[k]} with action "
+                f"{action} (it has actions {', '.join(map(str, have))})")
+        rows, relative = found
         wanted = self._command.Eval(context)[0] - object_yaw
-        best = int(np.argmin(np.abs(wrap_angle(self._relative[k] - wanted))))
-        row = int(self._rows[k][best])
+        best = int(np.argmin(np.abs(wrap_angle(relative - wanted))))
+        row = int(rows[best])
         state.set_value(
             self._state,
             np.array([row, count + 1, np.radians(self._db.object_yaw_deg[row])]),
         )
+
+    def _commanded_action(self, context: Context) -> int:
+        if not self._action.HasValue(context):
+            return 0
+        value = float(self._action.Eval(context)[0])
+        if not value.is_integer() or value < 0:
+            raise HapticDrakeError(f"grasp_action must be a whole action index >= 0, got {value!r}")
+        return int(value)
+
+    def _action_of_last(self, context: Context) -> float:
+        row = int(self._value(context, 0))
+        return 0.0 if row < 0 else float(self._row_actions[row])
+
+    def _calc_hand(self, context: Context, output: AbstractValue) -> None:
+        row = int(self._value(context, 0))
+        output.set_value(HandReading() if row < 0 else reading_of_row(self._db, row))
 
     def _calc_contacts(self, context: Context, output: AbstractValue) -> None:
         row = int(self._value(context, 0))

@@ -1,7 +1,8 @@
 """The replay loop (the paper's protocol) and its runner.
 
 ``build_replay_diagram`` wires RecordedGraspSource -> PPFClassifier -> ExplorationController
--> back to the source, with no plant: one grasp per ``GRASP_PERIOD`` of simulated time,
+-> back to the source (yaw and action; the source's row gives the classifier its action
+and hand reading), with no plant: one grasp per ``GRASP_PERIOD`` of simulated time,
 in three phases (controller chooses at 0, the source grasps at 1/4, the classifier
 updates at 1/2). :class:`ReplayRunner` builds it once and re-runs it from fresh Contexts,
 so 100 trials do not rebuild anything; a Simulator monitor that reads declared state only
@@ -28,6 +29,7 @@ from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
 from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.observations import require_fields, row_actions
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 
@@ -74,12 +76,24 @@ def build_replay_diagram(
         ExplorationController(strategy, len(recognizer.objects), yaws, predictions,
                               period=GRASP_PERIOD, offset=0.0),
     )
+    if recognizer.needs_hand:
+        require_fields(test_db, recognizer.config.features.method, "the test database")
     builder.Connect(controller.GetOutputPort("grasp_yaw"), source.GetInputPort("grasp_yaw"))
+    # A source with the older port contract (yaw in; contacts, count, yaw, row out) still
+    # serves: it then answers action 0 and the classifier sees no hand reading.
+    if source.HasInputPort("grasp_action"):
+        builder.Connect(controller.GetOutputPort("grasp_action"),
+                        source.GetInputPort("grasp_action"))
+    if source.HasOutputPort("action"):
+        builder.Connect(source.GetOutputPort("action"), classifier.GetInputPort("grasp_action"))
+    if source.HasOutputPort("hand_reading"):
+        builder.Connect(source.GetOutputPort("hand_reading"),
+                        classifier.GetInputPort("hand_reading"))
     builder.Connect(source.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
     builder.Connect(source.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
     builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
     builder.Connect(source.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
-    for port in ("belief", "decision", "confidence"):
+    for port in ("belief", "decision", "confidence", "grasps_ignored"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     return ReplayDiagram(builder.Build(), source, classifier, controller)
 
@@ -132,6 +146,8 @@ class ReplayRunner:
             object=ycb_id, objects=p.classifier.objects, decision=p.classifier.decision(ctx),
             grasps=p.classifier.grasps_used(ctx), poses_deg=[float(y) for y in relative],
             rows=rows, beliefs=log["beliefs"],
+            actions=[int(a) for a in row_actions(db)[rows]] if rows else [],
+            grasps_ignored=p.classifier.grasps_ignored(ctx),
         )
 
 

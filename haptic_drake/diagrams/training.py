@@ -9,8 +9,12 @@ from typing import Any
 import numpy as np
 
 from haptic_drake.errors import ConfigError
-from haptic_drake.exploration.predictions import predict_pose_likelihoods, ring_rows
-from haptic_drake.exploration.strategies import PosePredictions, validate_strategy
+from haptic_drake.exploration.predictions import predict_pose_likelihoods, ring_candidates
+from haptic_drake.exploration.strategies import (
+    GraspCandidates,
+    PosePredictions,
+    validate_strategy,
+)
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.recognition.recognizer import Recognizer
 
@@ -29,15 +33,23 @@ def pose_ring(train_dbs: Sequence[Any], objects: Sequence[str] | None = None) ->
 
 
 
+def ring_poses(db: Any, objects: Sequence[str]) -> np.ndarray | GraspCandidates:
+    """What passive draws from on a ring: its yaws (rad) when it has one action, else
+    its (yaw, action) candidates."""
+    candidates, _ = ring_candidates(db, tuple(objects))
+    return candidates if candidates.actions.any() else candidates.yaws
+
+
 def train_recognition(
     train_dbs: Sequence[Any], config: RecognitionConfig, strategy: str = "passive", *,
     train_seed: int = 0,
-) -> tuple[Recognizer, PosePredictions | None, np.ndarray | None]:
+) -> tuple[Recognizer, PosePredictions | None, np.ndarray | GraspCandidates | None]:
     """What both loops are trained with: the recognizer (a table over every object of
     ``train_dbs``, in :func:`~haptic_drake.data.training.training_order`, so that the
     order of the databases does not matter), and from the first ring holding every one
     of those objects the trained yaws and, for active and infogain, the pose predictions
-    (passive takes its yaws from any ring). The decision threshold plays no part in
+    (passive takes its yaws from any ring; from a ring of several actions, its
+    :class:`GraspCandidates`, yaw x action). The decision threshold plays no part in
     training: it is the classifier's (and checked where it is given)."""
     from haptic_drake.data.training import is_ring, training_order
 
@@ -46,7 +58,7 @@ def train_recognition(
     ring = pose_ring(train_dbs, recognizer.objects)
     predictions, yaws = None, None
     if ring is not None:
-        yaws = ring_rows(ring, recognizer.objects)[0]
+        yaws = ring_poses(ring, recognizer.objects)
         if strategy != "passive":
             predictions = predict_pose_likelihoods(recognizer, ring, seed=train_seed)
     elif strategy != "passive":
@@ -55,5 +67,5 @@ def train_recognition(
     else:
         any_ring = next((db for db in training_order(train_dbs) if is_ring(db)), None)
         if any_ring is not None:
-            yaws = ring_rows(any_ring, any_ring.objects)[0]
+            yaws = ring_poses(any_ring, any_ring.objects)
     return recognizer, predictions, yaws

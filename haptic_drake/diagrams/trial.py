@@ -23,6 +23,11 @@ class TrialResult:
     object_poses: list[list[float]] = field(default_factory=list)
     """Physics only: the object's pose X_WO before each grasp, as [x, y, z] (m) and
     [roll, pitch, yaw] (deg) about W's axes."""
+    actions: list[int] = field(default_factory=list)
+    """Action index of each grasp (all 0 with one action)."""
+    grasps_ignored: int = 0
+    """Grasps with fewer than two valid fingers: no evidence, the belief left unchanged
+    (the classifier's ``grasps_ignored``)."""
     wall_times_s: list[float] = field(default_factory=list)
     """Physics only: wall-clock seconds from one classifier update to the next (the first
     from the run's start): one loop cycle per grasp but the first."""

@@ -1,4 +1,4 @@
-"""ExplorationController: belief in, the next grasp's hand yaw out."""
+"""ExplorationController: belief in, the next grasp's hand yaw and action out."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
 from haptic_drake.exploration.strategies import (
+    GraspCandidates,
     PosePredictions,
     choose_pose,
     validate_strategy,
@@ -25,18 +26,24 @@ class ExplorationController(LeafSystem):
             it. Optional: unconnected means 0 (passive needs no pose).
     Output ports:
         grasp_yaw (1): hand yaw for the next grasp, world frame (rad).
-        pose_index (1): the trained pose chosen (index into the ring).
-    State (discrete): [pose index, grasp yaw, grasps commanded]; visits (L) per pose (an
-        index and counts: exact in doubles, as they stay far below 2**53).
+        pose_index (1): the trained pose chosen (index into the ring; with several
+            actions, into the candidates, action-major).
+        grasp_action (1): the action of the next grasp (an index into the action set, as
+            a double; 0 when there is one action).
+    State (discrete): [pose index, grasp yaw, grasps commanded, action]; visits (L) per
+        candidate (indices and counts: exact in doubles, as they stay far below 2**53).
     Context parameter (abstract): the seed, a Python int (exact at any size).
     Events: periodic discrete update every ``period`` s at ``offset``: choose the next
         pose (the first one at random). Also forced.
-    Parameters: strategy name, the ring's relative yaws (L) or full
-        :class:`PosePredictions` (required by active and infogain).
+    Parameters: strategy name, the ring's relative yaws (L) or :class:`GraspCandidates`
+        (yaws with actions) or full :class:`PosePredictions` (required by active and
+        infogain). Every candidate (yaw, action) is a pose to the strategies: passive
+        draws one uniformly, active and infogain score each.
     """
 
     def __init__(
-        self, strategy: str, num_objects: int, yaws: np.ndarray | None = None,
+        self, strategy: str, num_objects: int,
+        yaws: np.ndarray | GraspCandidates | None = None,
         predictions: PosePredictions | None = None, period: float = 1.0, offset: float = 0.0,
     ):
         super().__init__()
@@ -45,17 +52,28 @@ class ExplorationController(LeafSystem):
             raise ConfigError(f"exploration {strategy!r} needs pose predictions (a ring database)")
         self._strategy = strategy
         self._predictions = predictions
-        self._yaws = np.asarray(predictions.yaws if predictions is not None else yaws, dtype=float)
+        if predictions is not None:
+            yaws = predictions.candidates
+        actions = None
+        if isinstance(yaws, GraspCandidates):
+            yaws, actions = yaws.yaws, yaws.actions
+        self._yaws = np.asarray(yaws, dtype=float)
         if self._yaws.ndim != 1 or self._yaws.size == 0:
             raise ConfigError("exploration needs at least one trained pose")
+        self._actions = (np.zeros(self._yaws.size) if actions is None
+                         else np.asarray(actions, dtype=float))
         self._belief = self.DeclareVectorInputPort("belief", num_objects)
         self._object_yaw = self.DeclareVectorInputPort("object_yaw", 1)
-        self._command = self.DeclareDiscreteState(np.zeros(3))  # [pose, yaw, commanded]
+        self._command = self.DeclareDiscreteState(np.zeros(4))  # [pose, yaw, commanded, action]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self._visits = self.DeclareDiscreteState(np.zeros(self._yaws.size))
         deps = {self.discrete_state_ticket(self._command)}
         self.DeclareVectorOutputPort("grasp_yaw", 1, self._calc_yaw, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort("pose_index", 1, self._calc_index, prerequisites_of_calc=deps)
+        self.DeclareVectorOutputPort(
+            "grasp_action", 1,
+            lambda c, out: out.SetAtIndex(0, c.get_discrete_state(self._command).get_value()[3]),
+            prerequisites_of_calc=deps)
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
 
@@ -67,6 +85,11 @@ class ExplorationController(LeafSystem):
     def yaws(self) -> np.ndarray:
         return self._yaws.copy()
 
+    @property
+    def actions(self) -> np.ndarray:
+        """The action index of each candidate (all 0 with one action)."""
+        return self._actions.astype(np.int64)
+
     def set_seed(self, context: Context, seed: int) -> None:
         """Seed the exploration of this run (kept in the Context, as an exact int)."""
         context.get_mutable_abstract_parameter(self._seed).set_value(validate_seed(seed))
@@ -75,7 +98,7 @@ class ExplorationController(LeafSystem):
         return context.get_abstract_parameter(self._seed).get_value()
 
     def _update(self, context: Context, state: DiscreteValues) -> None:
-        _, _, commanded = context.get_discrete_state(self._command).get_value()
+        commanded = context.get_discrete_state(self._command).get_value()[2]
         visits = context.get_discrete_state(self._visits).get_value()
         belief = self._belief.Eval(context)
         rng = np.random.default_rng([self.seed(context), int(commanded), 3])
@@ -84,7 +107,7 @@ class ExplorationController(LeafSystem):
         yaw = float(np.mod(self._yaws[k] + object_yaw, 2.0 * np.pi))
         new_visits = visits.copy()
         new_visits[k] += 1
-        state.set_value(self._command, np.array([k, yaw, commanded + 1]))
+        state.set_value(self._command, np.array([k, yaw, commanded + 1, self._actions[k]]))
         state.set_value(self._visits, new_visits)
 
     def _calc_yaw(self, context: Context, output: BasicVector) -> None:

@@ -1,6 +1,8 @@
 """Where to grasp next: passive, active (paper Eq. 6-7) and information gain (pure numpy).
 
-The trained poses are the L hand yaws of the training ring, relative to the object.
+The trained poses are the L hand yaws of the training ring, relative to the object (with
+several actions, every (yaw, action) pair of the ring is a candidate, and the strategies
+score the candidates exactly as they score yaws).
 Active strategies need to know that relative yaw (the hand-object pose), and a
 prediction of what each pose would show: :class:`PosePredictions` holds, for every pose
 phi, every hypothesis h (the object that might be in the hand) and every object o, the
@@ -34,19 +36,45 @@ def validate_strategy(name: str) -> None:
 
 
 @dataclass(frozen=True)
+class GraspCandidates:
+    """The grasps a strategy chooses among: candidate c is hand yaw ``yaws[c]`` (relative
+    to the object, rad) with action ``actions[c]`` (an index into the action set shared
+    by every object). A ring database of A actions gives A x L candidates, action-major."""
+
+    yaws: np.ndarray
+    actions: np.ndarray
+
+    def __post_init__(self) -> None:
+        if np.shape(self.yaws) != np.shape(self.actions) or np.ndim(self.yaws) != 1:
+            raise ValueError(f"grasp candidates: yaws {np.shape(self.yaws)} and actions "
+                             f"{np.shape(self.actions)} must be one flat list each")
+
+
+@dataclass(frozen=True)
 class PosePredictions:
-    """``likelihood[phi, h, o]``: P(Z(phi) | o) for the grasp hypothesis h gives at phi."""
+    """``likelihood[phi, h, o]``: P(Z(phi) | o) for the grasp hypothesis h gives at
+    candidate phi (a yaw, and an action: ``actions[phi]``, all 0 when None)."""
 
     yaws: np.ndarray
     """(L,) trained hand yaws relative to the object, radians."""
     likelihood: np.ndarray
     """(L, M, M), each ``likelihood[phi, h]`` summing to 1 over o."""
+    actions: np.ndarray | None = None
+    """(L,) action index of each candidate; None: every candidate is action 0."""
 
     def __post_init__(self) -> None:
         L, M = self.yaws.size, self.likelihood.shape[1]
         if self.likelihood.shape != (L, M, M):
             raise ValueError(f"pose predictions: likelihood {self.likelihood.shape}, "
                              f"expected ({L}, {M}, {M})")
+        if self.actions is not None and np.shape(self.actions) != (L,):
+            raise ValueError(f"pose predictions: actions {np.shape(self.actions)}, expected ({L},)")
+
+    @property
+    def candidates(self) -> GraspCandidates:
+        actions = np.zeros(self.yaws.size, dtype=np.int64) if self.actions is None else (
+            np.asarray(self.actions, dtype=np.int64))
+        return GraspCandidates(np.asarray(self.yaws, dtype=float), actions)
 
 
 def candidates(visits: np.ndarray) -> np.ndarray:

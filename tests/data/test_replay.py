@@ -29,7 +29,7 @@ def test_answers_the_nearest_relative_yaw_and_counts_grasps():
     db.object_yaw_deg = np.where(db.object_index == 1, 30.0, 0.0)  # 'oval' lies turned
     source = RecordedGraspSource(db)
     names = [source.get_output_port(i).get_name() for i in range(source.num_output_ports())]
-    assert names == ["contacts", "grasp_count", "object_yaw", "row"]
+    assert names == ["contacts", "grasp_count", "object_yaw", "row", "hand_reading", "action"]
     context = source.CreateDefaultContext()
     with pytest.raises(HapticDrakeError, match="unknown object|no grasps"):
         source.set_object(context, "025_mug")
