@@ -1,6 +1,7 @@
 """The recognition side on a station: a PPFClassifier and an ExplorationController
 connected to any station's ports (:mod:`haptic_drake.sim.station`) in five ``Connect``
-calls, timed by the station's :class:`~haptic_drake.sim.station.GraspSchedule`."""
+calls (and, where the station has them, ``hand.reading`` and ``hand.action_command``),
+timed by the station's :class:`~haptic_drake.sim.station.GraspSchedule`."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ from typing import Any
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
+from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
-from haptic_drake.exploration.strategies import PosePredictions
+from haptic_drake.exploration.strategies import GraspCandidates, PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
 from haptic_drake.recognition.recognizer import Recognizer
 
@@ -24,12 +26,15 @@ def add_classifier(builder: DiagramBuilder, station: Any, recognizer: Recognizer
         recognizer, threshold, poll_period=s.period, poll_offset=s.classify_offset))
     builder.Connect(station.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
     builder.Connect(station.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
+    if station.HasOutputPort("hand.reading"):
+        builder.Connect(station.GetOutputPort("hand.reading"),
+                        classifier.GetInputPort("hand_reading"))
     return classifier
 
 
 def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassifier,
                    strategy: str = "passive", predictions: PosePredictions | None = None,
-                   yaws: np.ndarray | None = None,
+                   yaws: np.ndarray | GraspCandidates | None = None,
                    name: str = "exploration_controller") -> ExplorationController:
     """An ExplorationController following ``classifier``'s belief and the station's
     ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
@@ -37,6 +42,11 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     s = station.schedule
+    actions = (predictions.candidates.actions if predictions is not None else
+               yaws.actions if isinstance(yaws, GraspCandidates) else np.zeros(1))
+    if np.any(actions != 0) and not station.HasInputPort("hand.action_command"):
+        raise ConfigError(f"the training ring has {int(np.max(actions)) + 1} actions, and this "
+                          "station takes no hand.action_command: it could grasp only action 0")
     controller = builder.AddNamedSystem(name, ExplorationController(
         strategy, len(classifier.objects), yaws, predictions,
         period=s.period, offset=s.choose_offset))
@@ -44,4 +54,11 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
     builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
     builder.Connect(controller.GetOutputPort("grasp_yaw"),
                     station.GetInputPort("wrist.yaw_command"))
+    # The action is chosen with the yaw and held until the next choice, after the
+    # classifier's update: at that update it is the action of the grasp just read.
+    if station.HasInputPort("hand.action_command"):
+        builder.Connect(controller.GetOutputPort("grasp_action"),
+                        station.GetInputPort("hand.action_command"))
+    builder.Connect(controller.GetOutputPort("grasp_action"),
+                    classifier.GetInputPort("grasp_action"))
     return controller

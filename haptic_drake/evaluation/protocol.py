@@ -23,7 +23,12 @@ import numpy as np
 from haptic_drake.catalog import resolve_objects
 from haptic_drake.errors import ConfigError, UsageError
 from haptic_drake.exploration.strategies import STRATEGIES
-from haptic_drake.recognition.config import LIKELIHOODS, METHODS, RecognitionConfig
+from haptic_drake.recognition.config import (
+    LIKELIHOODS,
+    METHODS,
+    RecognitionConfig,
+    method_families,
+)
 from haptic_drake.seeds import validate_seed
 
 THRESHOLDS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
@@ -59,13 +64,19 @@ def all_cells(
     methods: Sequence[str] = METHODS, explorations: Sequence[str] = STRATEGIES,
     likelihoods: Sequence[str] = LIKELIHOODS,
 ) -> tuple[Cell, ...]:
-    """Every combination, each name checked (one error listing the choices)."""
+    """Every combination, each name checked (one error listing the choices). A method is
+    a feature family or a ``+`` combination of them (``PN+height``)."""
     for names, known, what in ((methods, METHODS, "method"), (explorations, STRATEGIES,
                                "exploration"), (likelihoods, LIKELIHOODS, "likelihood")):
         if not names:
             raise UsageError(f"need at least one {what}; choose from {', '.join(known)}")
         for name in names:
-            if name not in known:
+            if what == "method":
+                try:
+                    method_families(name)
+                except ConfigError as e:
+                    raise UsageError(str(e)) from None
+            elif name not in known:
                 raise UsageError(f"unknown {what} {name!r}; choose from {', '.join(known)}")
     return tuple(Cell(m, e, lk) for m in dict.fromkeys(methods)
                  for e in dict.fromkeys(explorations) for lk in dict.fromkeys(likelihoods))
@@ -248,7 +259,9 @@ def make_tasks(spec: ProtocolSpec, trials_per_task: int | None = None) -> list[T
 
 def check_cells_runnable(cells: Sequence[Cell], train_dbs: Sequence[Any]) -> None:
     """Active strategies need a ring among the training databases that holds every
-    trained object (their pose table)."""
+    trained object (their pose table); a method with a hand-state family needs its
+    fields in every training database (checked where the databases are named:
+    :func:`check_hand_fields`)."""
     from haptic_drake.diagrams import pose_ring
 
     if pose_ring(train_dbs) is None:
@@ -258,6 +271,16 @@ def check_cells_runnable(cells: Sequence[Cell], train_dbs: Sequence[Any]) -> Non
                 f"exploration {', '.join(active)} needs a ring among the training databases "
                 "that holds every trained object"
             )
+
+
+def check_hand_fields(cells: Sequence[Cell], named_dbs: Sequence[tuple[str, Any]]) -> None:
+    """Refuse, before any trial, a database that lacks a hand-state field a cell's method
+    needs, naming the file and the field."""
+    from haptic_drake.recognition.observations import require_fields
+
+    for method in dict.fromkeys(c.method for c in cells):
+        for name, db in named_dbs:
+            require_fields(db, method, name)
 
 
 def resolve_objects_in(

@@ -28,6 +28,7 @@ from haptic_drake.evaluation.protocol import (
     ProtocolSpec,
     all_cells,
     check_cells_runnable,
+    check_hand_fields,
     file_sha256,
     resolve_objects_in,
 )
@@ -117,6 +118,7 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     test_ref, test_db = next(iter(tests.items()))
     train_dbs = list(train.values())
     check_cells_runnable(cells, train_dbs)
+    check_hand_fields(cells, [(ref.path, db) for ref, db in {**train, **tests}.items()])
     known = training_objects(train_dbs)
     objects = resolve_objects_in(opts.objects, test_db, known)
     spec = ProtocolSpec(tuple(train), test_ref, objects, known, cells, config, opts.trials,

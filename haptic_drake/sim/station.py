@@ -152,9 +152,10 @@ class GraspStation(Diagram):
 
 
 class ReplayStation(Diagram):
-    """A grasp database behind a GraspStation's ports (``wrist.yaw_command`` in;
-    ``contacts``, ``grasp_count``, ``object_yaw`` and ``row`` out): the recorded grasp
-    nearest each command, one per ``period`` s. The default Context replays
+    """A grasp database behind a GraspStation's ports (``wrist.yaw_command`` and
+    ``hand.action_command`` in; ``contacts``, ``grasp_count``, ``object_yaw``, ``row`` and
+    ``hand.reading`` out): the recorded grasp of the commanded action (unconnected: 0)
+    nearest each yaw command, one per ``period`` s. The default Context replays
     ``object_name``."""
 
     def __init__(self, db: Any, object_name: str | None = None, period: float = 1.0):
@@ -167,6 +168,8 @@ class ReplayStation(Diagram):
         builder.ExportInput(source.GetInputPort("grasp_yaw"), "wrist.yaw_command")
         for port in ("contacts", "grasp_count", "object_yaw", "row"):
             builder.ExportOutput(source.GetOutputPort(port), port)
+        builder.ExportInput(source.GetInputPort("grasp_action"), "hand.action_command")
+        builder.ExportOutput(source.GetOutputPort("hand_reading"), "hand.reading")
         builder.BuildInto(self)
         self.source = source
         self.schedule = GraspSchedule(period, 0.0, period / 2)

@@ -21,6 +21,10 @@ class TinyDatabase:
     object_yaw_deg: np.ndarray = None
     force: np.ndarray = None
     metadata: dict = field(default_factory=lambda: {"pose_set": "ring:test"})
+    action_index: np.ndarray = None
+    palm_height: np.ndarray = None
+    finger_joints: np.ndarray = None
+    palm_contact: np.ndarray = None
 
     def __post_init__(self):
         n = self.object_index.size
@@ -62,3 +66,35 @@ def two_object_ring() -> TinyDatabase:
     def oval(yaw):
         return (0.03, 0.08 if abs(yaw - 90.0) < 20.0 else 0.06)
     return ring_database({"round": lambda yaw: (0.03, 0.06), "oval": oval})
+
+
+ACTION_NAMES = ("top", "wide", "low")
+
+
+def action_twins_database(num_yaws: int = 12, heights: tuple[float, float] = (0.10, 0.13),
+                          hand: bool = True) -> TinyDatabase:
+    """Two objects that are twins to the contacts except with action 1 ("wide": the
+    'can' is deeper there), over 3 actions x ``num_yaws`` yaws, with every hand-state
+    field (``hand``): the 'can' stands taller (palm height), closes its fingers less
+    (joints) and touches the palm with action 2. Rows object-major, then action, yaw."""
+    objects = ("cup", "can")
+    rows = [(k, a, yaw) for k in range(2) for a in range(len(ACTION_NAMES))
+            for yaw in np.linspace(0.0, 360.0, num_yaws, endpoint=False)]
+    grasps = [triangle_grasp(0.03, 0.08 if (k == 1 and a == 1) else 0.06, 0.0)
+              for k, a, _ in rows]
+    n = len(rows)
+    k = np.array([r[0] for r in rows])
+    a = np.array([r[1] for r in rows], dtype=np.int32)
+    db = TinyDatabase(
+        objects=objects, object_index=k, yaw_deg=np.array([r[2] for r in rows]),
+        position=np.array([g[0] for g in grasps]), normal=np.array([g[1] for g in grasps]),
+        valid=np.ones((n, 3), bool),
+        metadata={"pose_set": "ring:test", "actions": list(ACTION_NAMES)},
+        action_index=a,
+    )
+    if hand:
+        db.palm_height = np.where(k == 1, heights[1], heights[0]) + 0.0
+        joints = np.where(k[:, None, None] == 1, np.array([0.9, 0.35]), np.array([0.7, 0.30]))
+        db.finger_joints = np.broadcast_to(joints, (n, 3, 2)).copy()
+        db.palm_contact = (k == 1) & (a == 2)
+    return db
