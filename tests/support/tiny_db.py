@@ -73,11 +73,12 @@ ACTION_NAMES = ("top", "wide", "low")
 
 def action_twins_database(num_yaws: int = 12, heights: tuple[float, float] = (0.10, 0.13),
                           hand: bool = True) -> TinyDatabase:
-    """Two objects that are twins to the contacts except with action 1 ("wide": the
-    'can' is deeper there), over 3 actions x ``num_yaws`` yaws, with every hand-state
-    field (``hand``): the 'can' stands taller (palm height), closes its fingers less
-    (joints) and touches the palm with action 2. Rows object-major, then action, yaw."""
-    objects = ("cup", "can")
+    """Two objects (named as the real near-twins, a stacking cup and the master chef can)
+    that are twins to the contacts except with action 1 ("wide": the can is deeper
+    there), over 3 actions x ``num_yaws`` yaws, with every hand-state field (``hand``):
+    the can stands taller (palm height), closes its fingers less (joints) and touches
+    the palm with action 2. Rows object-major, then action, yaw."""
+    objects = ("065-a_cups", "002_master_chef_can")
     rows = [(k, a, yaw) for k in range(2) for a in range(len(ACTION_NAMES))
             for yaw in np.linspace(0.0, 360.0, num_yaws, endpoint=False)]
     grasps = [triangle_grasp(0.03, 0.08 if (k == 1 and a == 1) else 0.06, 0.0)
