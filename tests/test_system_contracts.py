@@ -28,8 +28,8 @@ from pydrake.systems.framework import LeafSystem
 
 import haptic_drake
 from haptic_drake.config import GraspConfig
-from haptic_drake.contact_types import FingerContacts
-from tests.support.tiny_db import two_object_ring
+from haptic_drake.contact_types import FingerContacts, HandReading
+from tests.support.tiny_db import action_twins_database, two_object_ring
 
 BRICK = "061_foam_brick"
 
@@ -138,9 +138,9 @@ def _cycler() -> Case:
 def _replay_source() -> Case:
     from haptic_drake.data.replay import RecordedGraspSource
 
-    db = two_object_ring()
+    db = action_twins_database()  # 3 actions, every hand-state field
     return Case(functools.partial(RecordedGraspSource, db, 1.0, 0.25),
-                {"grasp_yaw": ([0.3], [2.0])})
+                {"grasp_yaw": ([0.3], [2.0]), "grasp_action": ([0.0], [2.0])})
 
 
 def _measured_source() -> Case:
@@ -165,8 +165,10 @@ def _classifier() -> Case:
                          db.valid[3].copy())
     other = FingerContacts(db.position[40].copy(), db.normal[40].copy(), db.force[40].copy(),
                            db.valid[40].copy())
+    hands = (HandReading(), HandReading(0.12, np.full((3, 2), 0.5), True))
     return Case(functools.partial(PPFClassifier, _recognizer(), 0.99, 1.0, 0.5),
-                {"contacts": (one, other), "grasp_count": ([0.0], [1.0])}, at_rest=True)
+                {"contacts": (one, other), "grasp_count": ([0.0], [1.0]),
+                 "hand_reading": hands, "grasp_action": ([0.0], [1.0])}, at_rest=True)
 
 
 def _controller() -> Case:

@@ -12,7 +12,7 @@ from typing import Any
 
 from haptic_drake.errors import UsageError
 from haptic_drake.exploration.strategies import STRATEGIES
-from haptic_drake.recognition.config import LIKELIHOODS, METHODS
+from haptic_drake.recognition.config import FAMILIES, LIKELIHOODS
 from haptic_drake.sim.placement import BETWEEN
 
 REPLAY_BUDGET, PHYSICS_BUDGET = 500, 30
@@ -50,7 +50,9 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "optional (the object you expect). docs/objects.md")
     p.add_argument("--object", required=False, help="the object in the hand (YCB id or alias)")
     p.add_argument("--method", default=None,
-                   help=f"features: {', '.join(METHODS)} (default PN)")
+                   help=f"features: {', '.join(FAMILIES)} or a '+' combination such as "
+                   "PN+height (hand-state families need databases that record them; "
+                   "default PN)")
     p.add_argument("--exploration", default=None,
                    help=f"next-grasp strategy: {', '.join(STRATEGIES)} (default passive)")
     p.add_argument("--likelihood", default=None,
@@ -188,6 +190,7 @@ def run_identify(args: argparse.Namespace) -> int:
             "decision": trial.decided_object, "decided": trial.decided,
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
+            "actions": trial.actions, "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
             "model_mismatch": setup.model_mismatch,
         }, indent=2))
@@ -273,6 +276,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "decision": trial.decided_object, "decided": trial.decided,
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
+            "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": None,
             "physics": True, "between": between, "model_mismatch": setup.model_mismatch,
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],

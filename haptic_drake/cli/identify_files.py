@@ -64,6 +64,10 @@ def identify_from_files(
     else:
         replay_path, test_db = next(((p, db) for p, db in zip(train_paths, train_dbs)
                                      if ycb_id in db.objects), (train_paths[0], train_dbs[0]))
+    from haptic_drake.recognition.observations import require_fields
+
+    for path, db in [*zip(train_paths, train_dbs), (replay_path, test_db)]:
+        require_fields(db, config.features.method, str(path))
     mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
     if mismatch is not None and note is not None:
         note(f"{mismatch}; replaying the recorded grasps as they are")
@@ -116,6 +120,10 @@ def identify_in_physics_from_files(
         loop.validate((grasp_config or GraspConfig()).scene.plant.time_step)
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
     train_dbs = [load(p, check=False) for p in train_paths]
+    from haptic_drake.recognition.observations import require_fields
+
+    for path, db in zip(train_paths, train_dbs):
+        require_fields(db, config.features.method, str(path))
     mismatch = model_mismatch(zip(map(str, train_paths), train_dbs))
     if mismatch is not None:
         if not allow_model_mismatch:

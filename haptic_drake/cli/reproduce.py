@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from haptic_drake.exploration.strategies import STRATEGIES
-from haptic_drake.recognition.config import LIKELIHOODS, METHODS
+from haptic_drake.recognition.config import HAND_FAMILIES, LIKELIHOODS, METHODS
 
 _EPILOG = """\
 examples:
@@ -21,6 +21,7 @@ examples:
   haptic-drake reproduce --paper-noise --workers 2 --out results/paper_noise
   haptic-drake reproduce --test heldout --workers 2 --out results/heldout
   haptic-drake reproduce --methods PN P --explorations passive --trials 20
+  haptic-drake reproduce --methods PN,PN+height,PN+height+joints --test heldout
   haptic-drake reproduce --sweep noise --explorations passive --out results/noise
   haptic-drake reproduce --sweep match --out results/match     # find the paper-matched noise
 
@@ -85,7 +86,9 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--paper-noise", action="store_true",
                    help="the paper-matched noise (docs/evaluation.md); not with --noise-*")
     p.add_argument("--methods", nargs="+", metavar="M",
-                   help=f"key methods (default all: {', '.join(METHODS)})")
+                   help=f"key methods (default all: {', '.join(METHODS)}); also the "
+                   f"hand-state families {', '.join(HAND_FAMILIES)} and '+' combinations "
+                   "such as PN+height (their databases must record them)")
     p.add_argument("--explorations", nargs="+", metavar="E",
                    help=f"strategies (default all: {', '.join(STRATEGIES)})")
     p.add_argument("--likelihoods", nargs="+", metavar="L",

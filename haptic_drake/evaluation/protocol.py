@@ -175,6 +175,10 @@ class TrialRecord:
     """Per threshold, the grasp at which the largest belief first passed it; 0 = budget-out."""
     decisions: tuple[str | None, ...]
     """Per threshold, the most likely object at that crossing; None = budget-out."""
+    ignored: int = 0
+    """Grasps with fewer than two valid fingers (no evidence: the belief unchanged)."""
+    action_counts: tuple[int, ...] = ()
+    """Grasps taken with each action index (empty when every grasp was action 0)."""
 
 
 def first_crossings(

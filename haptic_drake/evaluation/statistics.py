@@ -68,14 +68,17 @@ def trials_digest(records: Sequence[TrialRecord]) -> str:
 
 def cell_summary(records: Sequence[TrialRecord], objects: Sequence[str], known: Sequence[str],
                  thresholds: Sequence[float], budget: int) -> dict[str, Any]:
-    """Every figure of one cell: per object and over all, at every threshold."""
+    """Every figure of one cell: per object and over all, at every threshold; and, when
+    any trial had them, per object the grasps with fewer than two fingers
+    (``grasps_ignored``) and the grasps taken with each action (``grasps_per_action``,
+    all trials, to the budget or the top threshold's crossing)."""
     top = len(thresholds) - 1
     by_object = {o: [r for r in records if r.object == o] for o in objects}
 
     def per_beta(recs: Sequence[TrialRecord]) -> dict[str, Any]:
         return {beta_key(b): threshold_stats(recs, i, budget) for i, b in enumerate(thresholds)}
 
-    return {
+    out = {
         "per_object": {o: per_beta(recs) for o, recs in by_object.items()},
         "all": per_beta(records),
         "confusion_top": confusion(records, objects, known, top),
@@ -83,6 +86,16 @@ def cell_summary(records: Sequence[TrialRecord], objects: Sequence[str], known: 
                        for o, recs in by_object.items()},
         "trials_digest": {o: trials_digest(recs) for o, recs in by_object.items()},
     }
+    # Only where there is something to say, so that a run on the older databases (one
+    # action, every grasp with two fingers or more) keeps its summary as it was.
+    if any(r.ignored for r in records):
+        out["grasps_ignored"] = {o: sum(r.ignored for r in recs) for o, recs in by_object.items()}
+    if any(r.action_counts for r in records):
+        width = max(len(r.action_counts) for r in records)
+        out["grasps_per_action"] = {
+            o: [sum(r.action_counts[a] for r in recs if a < len(r.action_counts))
+                for a in range(width)] for o, recs in by_object.items()}
+    return out
 
 
 def beta_key(beta: float) -> str:

@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections import OrderedDict
 from typing import Any
 
+import numpy as np
+
 from haptic_drake.evaluation.protocol import (
     Cell,
     DatabaseRef,
@@ -96,7 +98,10 @@ def run_task(task: TrialTask) -> list[TrialRecord]:
             crossings, decisions = first_crossings(trial.beliefs, task.thresholds,
                                                    trial.objects)
             _check_consistent(trial, crossings, decisions, task.budget)
-            records.append(TrialRecord(cell, obj, seed, trial.grasps, crossings, decisions))
+            counts = tuple(int(c) for c in np.bincount(trial.actions)) if any(
+                trial.actions) else ()
+            records.append(TrialRecord(cell, obj, seed, trial.grasps, crossings, decisions,
+                                       trial.grasps_ignored, counts))
     return records
 
 
