@@ -246,3 +246,22 @@ def test_internal_failures_keep_their_traceback(monkeypatch, error):
     monkeypatch.setattr(grasp_cli, "run_grasp", broken)
     with pytest.raises(error, match="internal failure"):
         main(["grasp", "--object", "mug"])
+
+
+# ------------------------------------------------------------- hand-state methods, old data
+
+def test_identify_with_a_hand_method_on_an_older_database(capsys):
+    _bad_input(capsys, ["identify", "--object", "mug", "--method", "PN+height"],
+               "grasps_ring360.npz", "palm_height", "PN+height")
+
+
+def test_identify_with_an_unknown_family(capsys):
+    _bad_input(capsys, ["identify", "--object", "mug", "--method", "PN+width"],
+               "unknown method 'PN+width'", "height")
+
+
+def test_reproduce_with_a_hand_method_on_an_older_database(capsys, tmp_path):
+    _bad_input(capsys, ["reproduce", "--methods", "PN,PN+joints", "--trials", "1",
+                        "--out", str(tmp_path / "out"), "--no-progress"],
+               "finger_joints", "PN+joints")
+    assert not (tmp_path / "out").exists()
