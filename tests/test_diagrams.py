@@ -36,7 +36,7 @@ def test_diagram_names_and_ports(trained):
     assert names == list(SYSTEM_NAMES)
     outputs = [parts.diagram.get_output_port(i).get_name()
                for i in range(parts.diagram.num_output_ports())]
-    assert outputs == ["belief", "decision", "confidence"]
+    assert outputs == ["belief", "decision", "confidence", "grasps_ignored"]
 
 
 @pytest.mark.parametrize("strategy", ["passive", "active", "infogain"])

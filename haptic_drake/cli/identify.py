@@ -276,7 +276,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "decision": trial.decided_object, "decided": trial.decided,
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
-            "grasps_ignored": trial.grasps_ignored,
+            "actions": trial.actions, "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": None,
             "physics": True, "between": between, "model_mismatch": setup.model_mismatch,
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],

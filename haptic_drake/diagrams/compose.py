@@ -21,6 +21,9 @@ def add_classifier(builder: DiagramBuilder, station: Any, recognizer: Recognizer
                    threshold: float | None = None, name: str = "ppf_classifier") -> PPFClassifier:
     """A PPFClassifier reading ``station``'s ``contacts`` and ``grasp_count``, polling
     once per grasp just after the read."""
+    if recognizer.needs_hand and not station.HasOutputPort("hand.reading"):
+        raise ConfigError(f"method {recognizer.config.features.method} needs the hand's "
+                          "reading, and this station has no hand.reading port")
     s = station.schedule
     classifier = builder.AddNamedSystem(name, PPFClassifier(
         recognizer, threshold, poll_period=s.period, poll_offset=s.classify_offset))

@@ -148,13 +148,15 @@ class PhysicsLoopRunner:
         p, scene, station = self.parts, self.parts.scene, self.parts.station
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
-                               "object": [], "walls": [], "clock": time.perf_counter()}
+                               "object": [], "walls": [], "clock": time.perf_counter(),
+                               "actions": []}
 
         def partial(used: int) -> TrialResult:
             return TrialResult(
                 object=self.object_id, objects=p.classifier.objects, decision=-1,
                 grasps=used, poses_deg=list(log["poses"]), beliefs=list(log["beliefs"]),
                 object_poses=list(log["object"]), wall_times_s=list(log["walls"]),
+                actions=list(log["actions"]),
             )
 
         def monitor(root_context: Context) -> EventStatus:
@@ -180,6 +182,8 @@ class PhysicsLoopRunner:
                 log["walls"].append(now - log["clock"])
                 log["clock"] = now
                 log["beliefs"].append(p.classifier.belief(ctx).tolist())
+                log["actions"].append(int(p.controller.GetOutputPort("grasp_action").Eval(
+                    p.controller.GetMyContextFromRoot(root_context))[0]))
                 if progress is not None:
                     progress(used, partial(used))
                 if p.classifier.decision(ctx) >= 0 or used >= budget:
@@ -203,7 +207,8 @@ class PhysicsLoopRunner:
         ctx = p.classifier.GetMyContextFromRoot(self.simulator.get_context())
         used = p.classifier.grasps_used(ctx)
         return replace(partial(used), decision=p.classifier.decision(ctx),
-                       poses_deg=log["poses"][:used], object_poses=log["object"][:used])
+                       poses_deg=log["poses"][:used], object_poses=log["object"][:used],
+                       grasps_ignored=p.classifier.grasps_ignored(ctx))
 
 
 @dataclass(frozen=True)

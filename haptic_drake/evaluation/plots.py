@@ -2,7 +2,9 @@
 
 As the paper's figures: average grasps per threshold per object (PN solid, P dashed; our
 triangle keys dotted), error per threshold, the grasp distribution of every cell, and
-a confusion matrix at the top threshold. Drawn from the summary dict alone.
+a confusion matrix at the top threshold; and one confusion figure per near-twin group
+(balls, cans, boxes, cups) with two or more tested objects. Drawn from the summary dict
+alone.
 """
 
 from __future__ import annotations
@@ -203,6 +205,47 @@ def confusion_matrices(summary: dict[str, Any]) -> bytes:
     return _png(fig)
 
 
+def group_confusion(summary: dict[str, Any], members: tuple[str, ...]) -> bytes:
+    """The confusion of one near-twin group at the top beta, one panel per cell: rows the
+    group's tested objects, columns the group's objects, then every other known object
+    together ("other") and the budget-outs, as shares of the trials (counts written)."""
+    p = summary["protocol"]
+    known = p["known_objects"]
+    objects = p["objects"]
+    cols = [known.index(o) for o in members if o in known]
+    columns = list(dict.fromkeys((c["exploration"], c["likelihood"]) for c in summary["cells"]))
+    methods = _methods(summary)
+    n = len(members)
+    size = 1.0 + 0.42 * (n + 2)
+    fig = _figure(size * len(columns) + 0.6, size * len(methods) + 0.5)
+    axes = fig.subplots(len(methods), len(columns), squeeze=False)
+    labels = [*map(_short, members), "other", NONE_COLUMN]
+    for i, method in enumerate(methods):
+        for j, (exploration, lik) in enumerate(columns):
+            ax = axes[i][j]
+            ax.set_xticks(range(n + 2), labels, fontsize=7, rotation=90)
+            ax.set_yticks(range(n), [_short(o) for o in members], fontsize=7)
+            ax.set_title(f"{method}+{exploration}+{lik}", fontsize=7)
+            c = _cell(summary, method, exploration, lik)
+            if c is None:
+                continue
+            full = np.asarray(c["confusion_top"], dtype=float)
+            rows = full[[objects.index(o) for o in members]]
+            inside = rows[:, cols]
+            other = rows[:, :-1].sum(axis=1) - inside.sum(axis=1)
+            m = np.column_stack([inside, other, rows[:, -1]])
+            share = m / np.maximum(m.sum(axis=1, keepdims=True), 1)
+            ax.imshow(share, cmap="Blues", vmin=0, vmax=1)
+            for (r, k), v in np.ndenumerate(m):
+                if v:
+                    ax.text(k, r, f"{int(v)}", ha="center", va="center", fontsize=7,
+                            color="white" if share[r, k] > 0.5 else "black")
+    fig.suptitle(f"confusion within {', '.join(map(_short, members))} at beta "
+                 f"{beta_key(p['thresholds'][-1])}", fontsize=8)
+    fig.tight_layout()
+    return _png(fig)
+
+
 FIGURES = {
     "grasps_per_threshold.png": grasps_per_threshold,
     "error_per_threshold.png": error_per_threshold,
@@ -212,4 +255,12 @@ FIGURES = {
 
 
 def write_figures(summary: dict[str, Any], out: Path) -> list[Path]:
-    return [atomic_write_bytes(out / name, draw(summary)) for name, draw in FIGURES.items()]
+    """The four figures, and one confusion figure per near-twin group with two or more
+    tested objects (:mod:`haptic_drake.evaluation.groups`)."""
+    from haptic_drake.evaluation.groups import group_figure_name, groups_in
+
+    written = [atomic_write_bytes(out / name, draw(summary)) for name, draw in FIGURES.items()]
+    for group, members in groups_in(summary["protocol"]["objects"]).items():
+        written.append(atomic_write_bytes(out / group_figure_name(group),
+                                          group_confusion(summary, members)))
+    return written

@@ -137,8 +137,11 @@ def run_file_names() -> frozenset[str]:
     from haptic_drake.evaluation.report import PAPER_TABLES
     from haptic_drake.evaluation.sweeps import SWEEPS
 
+    from haptic_drake.evaluation.groups import NEAR_TWIN_GROUPS, group_figure_name
+
     return frozenset({"summary.json", "run.json", "table3_methods.csv", "errors.csv",
                       "grasps_per_threshold.csv", *PAPER_TABLES.values(), *FIGURES,
+                      *map(group_figure_name, NEAR_TWIN_GROUPS),
                       *(f"sweep_{k}.{ext}" for k in SWEEPS for ext in ("csv", "json", "png"))})
 
 

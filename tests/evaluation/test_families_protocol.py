@@ -67,3 +67,16 @@ def test_a_hand_method_on_a_committed_database_is_refused_naming_file_and_field(
         plan(opts)
     assert "grasps_ring360.npz" in str(e.value) and "palm_height" in str(e.value)
     assert isinstance(e.value, HapticDrakeError)
+
+
+def test_a_near_twin_group_gets_its_own_confusion_figure(twins, tmp_path):
+    from haptic_drake.evaluation.groups import groups_in
+    from haptic_drake.evaluation.plots import FIGURES, write_figures
+
+    cells = all_cells(("PN", "PN+height"), ("passive",), ("votes",))
+    spec = ProtocolSpec((REF,), REF, twins.objects, twins.objects, cells, trials=2, budget=20)
+    (result,) = run_specs([spec], progress=False)
+    assert groups_in(twins.objects) == {"cups": ("065-a_cups", "002_master_chef_can")}
+    written = {p.name for p in write_figures(build_summary(result), tmp_path)}
+    assert written == {*FIGURES, "confusion_group_cups.png"}
+    assert (tmp_path / "confusion_group_cups.png").read_bytes().startswith(b"\x89PNG")
