@@ -117,6 +117,10 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scenario", type=Path, metavar="YAML",
                    help="a scenario file (haptic_drake/scenario.py): its recognition, seed, "
                    "budget and training databases; the flags given override them")
+    p.add_argument("--baseline", type=Path, metavar="SUMMARY",
+                   help="an earlier run's summary.json: also write baseline_comparison.csv, "
+                   "each cell and object beside the earlier numbers (a hand-state method "
+                   "beside its contact families' cell)")
     p.add_argument("--dump", action="store_true",
                    help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -149,6 +153,7 @@ def options(args: argparse.Namespace) -> Any:
         budget=args.budget if args.budget is not None else scenario.budget or DEFAULT_BUDGET,
         first_seed=args.seed if args.seed is not None else scenario.seed, base_config=base,
         scenario_path=str(args.scenario) if args.scenario is not None else None,
+        baseline=str(args.baseline) if getattr(args, "baseline", None) else None,
         note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
     )
 

@@ -65,6 +65,10 @@ class Options:
     note: Callable[[str], None] | None = field(default=None, compare=False)
     """Gets one line when the databases were made with other model files than the
     installed ones (the run goes on: it replays recorded grasps)."""
+    baseline: str | None = field(default=None, compare=False)
+    """An earlier run's summary.json: the run then writes ``baseline_comparison.csv``
+    (:mod:`haptic_drake.evaluation.compare`) beside its own tables; no number of the run
+    depends on it."""
 
 
 def test_path(test: str, objects: Sequence[str] = ()) -> Path:
@@ -141,7 +145,7 @@ def run_file_names() -> frozenset[str]:
 
     return frozenset({"summary.json", "run.json", "table3_methods.csv", "errors.csv",
                       "grasps_per_threshold.csv", *PAPER_TABLES.values(), *FIGURES,
-                      *map(group_figure_name, NEAR_TWIN_GROUPS),
+                      *map(group_figure_name, NEAR_TWIN_GROUPS), "baseline_comparison.csv",
                       *(f"sweep_{k}.{ext}" for k in SWEEPS for ext in ("csv", "json", "png"))})
 
 
@@ -206,7 +210,8 @@ def canonical_command(opts: Options) -> str:
 
 
 def write_run(result: ProtocolResult, dbs: dict[DatabaseRef, Any], out: Path, command: str,
-              run_info: dict[str, Any], figures: bool = True) -> dict[str, Any]:
+              run_info: dict[str, Any], figures: bool = True,
+              baseline: dict[str, Any] | None = None) -> dict[str, Any]:
     """summary.json, the CSV tables, the figures and run.json (the only timed file)."""
     from haptic_drake.evaluation.report import write_tables
     from haptic_drake.evaluation.summary import build_summary, summary_json
@@ -215,6 +220,10 @@ def write_run(result: ProtocolResult, dbs: dict[DatabaseRef, Any], out: Path, co
     with folder_written_whole(out) as stage:  # `out` is either this whole run or untouched
         atomic_write_text(stage / "summary.json", summary_json(summary))
         write_tables(summary, stage)
+        if baseline is not None:
+            from haptic_drake.evaluation.compare import COMPARISON_FILE, comparison_csv
+
+            atomic_write_text(stage / COMPARISON_FILE, comparison_csv(summary, baseline))
         if figures:
             from haptic_drake.evaluation.plots import write_figures
 
@@ -240,6 +249,11 @@ def reproduce(opts: Options, out: Path, executor: Executor | None = None, worker
     if workers < 1:
         raise UsageError(f"--workers must be >= 1, got {workers}")
     spec, dbs = plan(opts)
+    baseline = None
+    if opts.baseline is not None:
+        from haptic_drake.evaluation.compare import load_baseline
+
+        baseline = load_baseline(opts.baseline)
     out = check_output_dir(out)
     start = time.perf_counter()
     (result,) = run_specs([spec], executor, workers, progress)
@@ -248,4 +262,4 @@ def reproduce(opts: Options, out: Path, executor: Executor | None = None, worker
             "executor": type(executor).__name__ if executor else "local",
             "machine": machine(), "cpus": os.cpu_count(),
             "date": time.strftime("%Y-%m-%d")}
-    return write_run(result, dbs, out, canonical_command(opts), info, figures), wall
+    return write_run(result, dbs, out, canonical_command(opts), info, figures, baseline), wall

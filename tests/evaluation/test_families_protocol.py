@@ -80,3 +80,39 @@ def test_a_near_twin_group_gets_its_own_confusion_figure(twins, tmp_path):
     written = {p.name for p in write_figures(build_summary(result), tmp_path)}
     assert written == {*FIGURES, "confusion_group_cups.png"}
     assert (tmp_path / "confusion_group_cups.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_a_run_stands_beside_its_baseline_cell_by_cell(twins):
+    import csv
+    import io
+
+    from haptic_drake.evaluation.compare import comparison_csv
+
+    def summary(methods):
+        cells = all_cells(methods, ("passive",), ("votes",))
+        spec = ProtocolSpec((REF,), REF, twins.objects, twins.objects, cells, trials=2,
+                            budget=15)
+        return build_summary(run_specs([spec], progress=False)[0])
+
+    rows = list(csv.DictReader(io.StringIO(comparison_csv(summary(("PN", "PN+height")),
+                                                          summary(("PN",))))))
+    assert len(rows) == 2 * 3  # two cells x (two objects + all)
+    for row in rows:
+        assert row["baseline_cell"] == "PN+passive+votes"
+        if row["method"] == "PN":
+            assert row["change_avg"] == "0" and row["change_error_pct"] == "0"
+        else:  # the height tells the twins apart at once: fewer grasps, no error
+            assert float(row["change_avg"]) < 0 and row["error_pct"] == "0"
+
+
+def test_reproduce_refuses_a_baseline_that_is_not_a_summary(tmp_path, capsys):
+    from haptic_drake.cli import main
+
+    bad = tmp_path / "summary.json"
+    bad.write_text("{}")
+    assert main(["reproduce", "--train", str(RING), "--test", str(RING), "--methods", "PN",
+                 "--explorations", "passive", "--likelihoods", "votes", "--objects", "mug",
+                 "--trials", "1", "--baseline", str(bad), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 2
+    assert "not a reproduce summary" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
