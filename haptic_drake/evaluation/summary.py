@@ -26,6 +26,8 @@ def _database(ref: DatabaseRef, db: Any | None) -> dict[str, Any]:
     entry: dict[str, Any] = {"name": ref.name, "sha256": ref.sha256}
     if db is not None:
         entry.update(pose_set=str(db.metadata.get("pose_set", "")), grasps=len(db))
+        if db.metadata.get("actions"):  # the names of grasps_per_action's indices
+            entry["actions"] = [str(a) for a in db.metadata["actions"]]
     return entry
 
 
