@@ -4,7 +4,8 @@ Plain dataclasses (no ``from __future__ import annotations``: pydrake's YAML rea
 field types), loadable with ``haptic_drake.config.load_config`` like the physics configs.
 The defaults are the measured choices recorded in ``docs/recognition.md``. Each
 ``validate()`` first walks its fields (:func:`~haptic_drake.config_checks.check_fields`:
-every float finite, ``method`` and ``name`` one of their values) and then applies its rules.
+every float finite, ``name`` one of its values) and then applies its rules (``method``:
+feature families of :data:`FAMILIES`, joined by ``+``).
 """
 
 from dataclasses import dataclass, field
