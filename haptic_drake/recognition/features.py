@@ -126,6 +126,8 @@ def keys_per_grasp(config: FeatureConfig, family: str | None = None) -> int:
 def with_action(keys: np.ndarray, action: np.ndarray | int) -> np.ndarray:
     """Keys tagged with their grasp's action index (broadcast), in bits 48..55; action 0
     returns the keys unchanged."""
+    if isinstance(action, int) and action == 0:  # the per-grasp case: no array work
+        return keys
     action = np.asarray(action, dtype=np.int64)
     if not action.any():
         return keys

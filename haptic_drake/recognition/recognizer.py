@@ -77,15 +77,23 @@ class Recognizer:
         """The key table of one of the method's feature families."""
         return self._family_tables[family]
 
-    @property
+    @cached_property
     def families(self) -> tuple[str, ...]:
         """The method's feature families (``PN+height`` -> ``("PN", "height")``)."""
         return method_families(self.config.features.method)
 
+    @cached_property
+    def _contact_families(self) -> tuple[str, ...]:
+        return tuple(f for f in self.families if f not in HAND_FAMILIES)
+
+    @cached_property
+    def _hand_families(self) -> tuple[str, ...]:
+        return tuple(f for f in self.families if f in HAND_FAMILIES)
+
     @property
     def needs_hand(self) -> bool:
         """True when the method uses a hand-state family (it then needs a HandReading)."""
-        return any(f in HAND_FAMILIES for f in self.families)
+        return bool(self._hand_families)
 
     def sample_keys(
         self, position: np.ndarray, normal: np.ndarray, valid: np.ndarray,
@@ -116,7 +124,7 @@ class Recognizer:
         the method), or no family with a usable key that was ever seen."""
         config, samples = self.config, self.config.noise.samples
         per_family: list[np.ndarray | None] = []
-        contact = [f for f in self.families if f not in HAND_FAMILIES]
+        contact = self._contact_families
         if contact:  # drawn even for a grasp without evidence: the stream stays as it was
             p, n = sample_noisy_contacts(position, normal, config.noise, rng)
             v = np.broadcast_to(np.asarray(valid, dtype=bool), p.shape[:-1])
@@ -127,7 +135,7 @@ class Recognizer:
                     config.likelihood, samples))
         if np.count_nonzero(valid) < 2:
             return None
-        hand_families = [f for f in self.families if f in HAND_FAMILIES]
+        hand_families = self._hand_families
         if hand_families:
             if hand is None:
                 raise ContactsError(f"method {config.features.method} needs the hand reading "
