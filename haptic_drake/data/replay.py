@@ -101,6 +101,10 @@ class RecordedGraspSource(LeafSystem):
     def database(self) -> Any:
         return self._db
 
+    def actions_of(self, k: int) -> tuple[int, ...]:
+        """The action indices ``database.objects[k]`` has rows of."""
+        return tuple(sorted(a for kk, a in self._by_action if kk == k))
+
     def set_object(self, context: Context, name: str) -> None:
         """Replay this object (YCB id or alias) in this Context."""
         self.set_object_index(context, self._object_index(name))

@@ -67,6 +67,16 @@ def build_replay_diagram(
     source = builder.AddNamedSystem(
         "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4)
     )
+    wanted = set(np.asarray(getattr(yaws, "actions", ()), dtype=int).tolist())
+    if predictions is not None and predictions.actions is not None:
+        wanted |= set(np.asarray(predictions.actions, dtype=int).tolist())
+    for k, name in enumerate(test_db.objects if hasattr(source, "actions_of") else ()):
+        lacking = sorted(wanted - set(source.actions_of(k)))
+        if lacking and source.actions_of(k):
+            raise HapticDrakeError(
+                f"the test database has no grasps of {name} with action(s) "
+                f"{', '.join(map(str, lacking))}, which the exploration may choose "
+                f"(it has {', '.join(map(str, source.actions_of(k)))})")
     classifier = builder.AddNamedSystem(
         "ppf_classifier",
         PPFClassifier(recognizer, threshold, poll_period=GRASP_PERIOD, poll_offset=GRASP_PERIOD / 2),

@@ -173,3 +173,12 @@ def test_a_station_without_an_action_port_refuses_a_ring_of_several_actions():
     classifier = add_classifier(builder, station, recognizer)
     with pytest.raises(ConfigError, match="3 actions"):
         add_controller(builder, station, classifier, "passive", None, yaws)
+
+
+def test_a_test_database_lacking_an_action_of_the_ring_is_refused_before_any_grasp():
+    db = action_twins_database()
+    old = two_object_ring()
+    old.objects = db.objects  # the same objects, one action only
+    recognizer, predictions, yaws = train_recognition([db], config("PN"), "infogain")
+    with pytest.raises(HapticDrakeError, match="with action\\(s\\) 1, 2"):
+        build_replay_diagram(recognizer, old, "infogain", predictions, 0.99, yaws)
