@@ -34,6 +34,11 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
         raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
     expected = resolve_object(args.object).ycb_id if args.object else None
     config = load_recognition_config(args.config, args.method, args.likelihood)
+    from haptic_drake.recognition.observations import hand_families
+
+    if hand_families(config.features.method):
+        raise UsageError(f"--contacts: measured contacts carry no hand reading, so method "
+                         f"{config.features.method} cannot be used; choose PN, P or triangle")
     threshold = config.threshold if args.threshold is None else args.threshold
     validate_threshold(threshold)
     grasps = read_contacts(args.contacts)

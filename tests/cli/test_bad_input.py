@@ -265,3 +265,10 @@ def test_reproduce_with_a_hand_method_on_an_older_database(capsys, tmp_path):
                         "--out", str(tmp_path / "out"), "--no-progress"],
                "finger_joints", "PN+joints")
     assert not (tmp_path / "out").exists()
+
+
+def test_identify_measured_contacts_with_a_hand_method(capsys, tmp_path):
+    contacts = tmp_path / "grasps.jsonl"
+    contacts.write_text("{}\n")
+    _bad_input(capsys, ["identify", "--contacts", str(contacts), "--method", "PN+palm"],
+               "no hand reading", "PN+palm")
