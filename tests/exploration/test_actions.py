@@ -182,3 +182,16 @@ def test_a_test_database_lacking_an_action_of_the_ring_is_refused_before_any_gra
     recognizer, predictions, yaws = train_recognition([db], config("PN"), "infogain")
     with pytest.raises(HapticDrakeError, match="with action\\(s\\) 1, 2"):
         build_replay_diagram(recognizer, old, "infogain", predictions, 0.99, yaws)
+
+
+def test_the_separating_action_is_named():
+    from haptic_drake.evaluation.separation import action_separation, separation_rows
+
+    db = action_twins_database()
+    recognizer = Recognizer.train(db, config("PN"))
+    predictions = predict_pose_likelihoods(recognizer, db, seed=0)
+    s = action_separation(predictions, 0, 1)
+    assert s[1] > 1.0 and abs(s[0]) < 0.2 and abs(s[2]) < 0.2
+    rows = separation_rows(predictions, recognizer.objects, [db.objects], ["top", "wide", "low"])
+    assert rows[0] == ["object_a", "object_b", "top", "wide", "low"]
+    assert rows[1][:2] == list(db.objects) and rows[1][3] == round(s[1], 4)
