@@ -2,12 +2,15 @@
 
 from haptic_drake.recognition.classifier import GraspCountError, PPFClassifier
 from haptic_drake.recognition.config import (
+    FAMILIES,
+    HAND_FAMILIES,
     LIKELIHOODS,
     METHODS,
     FeatureConfig,
     LikelihoodConfig,
     NoiseConfig,
     RecognitionConfig,
+    method_families,
 )
 from haptic_drake.recognition.features import (
     grasp_keys,
@@ -29,5 +32,5 @@ __all__ = [
     "LikelihoodConfig", "NoiseConfig", "PPFClassifier", "RecognitionConfig", "Recognizer",
     "bayes_update", "build_table", "grasp_keys", "grasp_likelihood", "load_table",
     "point_pair_feature", "sample_noisy_contacts", "save_table",
-    "GraspCountError",
+    "GraspCountError", "FAMILIES", "HAND_FAMILIES", "method_families",
 ]
