@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from haptic_drake.exploration.strategies import STRATEGIES
-from haptic_drake.recognition.config import LIKELIHOODS, METHODS
+from haptic_drake.recognition.config import HAND_FAMILIES, LIKELIHOODS, METHODS
 
 _EPILOG = """\
 examples:
@@ -21,6 +21,7 @@ examples:
   haptic-drake reproduce --paper-noise --workers 2 --out results/paper_noise
   haptic-drake reproduce --test heldout --workers 2 --out results/heldout
   haptic-drake reproduce --methods PN P --explorations passive --trials 20
+  haptic-drake reproduce --methods PN,PN+height,PN+height+joints --test heldout
   haptic-drake reproduce --sweep noise --explorations passive --out results/noise
   haptic-drake reproduce --sweep match --out results/match     # find the paper-matched noise
 
@@ -85,7 +86,9 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--paper-noise", action="store_true",
                    help="the paper-matched noise (docs/evaluation.md); not with --noise-*")
     p.add_argument("--methods", nargs="+", metavar="M",
-                   help=f"key methods (default all: {', '.join(METHODS)})")
+                   help=f"key methods (default all: {', '.join(METHODS)}); also the "
+                   f"hand-state families {', '.join(HAND_FAMILIES)} and '+' combinations "
+                   "such as PN+height (their databases must record them)")
     p.add_argument("--explorations", nargs="+", metavar="E",
                    help=f"strategies (default all: {', '.join(STRATEGIES)})")
     p.add_argument("--likelihoods", nargs="+", metavar="L",
@@ -114,6 +117,10 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scenario", type=Path, metavar="YAML",
                    help="a scenario file (haptic_drake/scenario.py): its recognition, seed, "
                    "budget and training databases; the flags given override them")
+    p.add_argument("--baseline", type=Path, metavar="SUMMARY",
+                   help="an earlier run's summary.json: also write baseline_comparison.csv, "
+                   "each cell and object beside the earlier numbers (a hand-state method "
+                   "beside its contact families' cell)")
     p.add_argument("--dump", action="store_true",
                    help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -146,6 +153,7 @@ def options(args: argparse.Namespace) -> Any:
         budget=args.budget if args.budget is not None else scenario.budget or DEFAULT_BUDGET,
         first_seed=args.seed if args.seed is not None else scenario.seed, base_config=base,
         scenario_path=str(args.scenario) if args.scenario is not None else None,
+        baseline=str(args.baseline) if getattr(args, "baseline", None) else None,
         note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
     )
 
