@@ -49,8 +49,6 @@ class RecordedGraspSource(LeafSystem):
         grasp_count (1): grasps finished so far.
         object_yaw (1): the object's yaw as the last grasp left it (rad).
         row (1): database row of the last grasp (-1 before the first).
-        hand_reading: :class:`HandReading` of the last grasp (unknown before the first,
-            and in a database without the hand state).
     State (discrete): [row, grasp count, object yaw] (a row index and a count: exact in
         doubles, as they stay far below 2**53).
     Context parameter (abstract): the index of the replayed object, an int.
@@ -176,9 +174,3 @@ class RecordedGraspSource(LeafSystem):
         # Copies: a downstream system must never be able to write into the database.
         output.set_value(FingerContacts(db.position[row].copy(), db.normal[row].copy(),
                                         db.force[row].copy(), db.valid[row].copy()))
-
-    def _calc_hand(self, context: Context, output: AbstractValue) -> None:
-        row = int(self._value(context, 0))
-        reading = getattr(self._db, "hand_reading", None)  # (a stand-in database may lack it)
-        output.set_value(HandReading() if row < 0 or reading is None
-                         else reading(row) or HandReading())

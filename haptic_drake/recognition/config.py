@@ -108,7 +108,10 @@ class FeatureConfig:
 
     def validate(self) -> None:
         check_fields(self, "features")
-        validate_method(self.method)
+        try:
+            validate_method(self.method)
+        except ConfigError as err:
+            raise ConfigError(f"features.method: {err}") from None
         if not (self.distance_step_mm > 0 and self.angle_step_deg >= 180.0 / 255):
             raise ConfigError(
                 "features: distance_step_mm must be > 0 and angle_step_deg >= 0.71 (8-bit "
