@@ -27,7 +27,7 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.diagrams.compose import add_classifier, add_controller
-from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
@@ -88,8 +88,7 @@ def build_physics_loop_diagram(
     loop = loop or LoopCycleConfig()
     config.validate()
     loop.validate(config.scene.plant.time_step)
-    if resolve_object(object_name).ycb_id not in recognizer.objects:
-        raise HapticDrakeError(f"the training lacks {resolve_object(object_name).ycb_id}")
+    # An object the training lacks is an unknown object (the reject option can say so).
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
     classifier = add_classifier(builder, station, recognizer, threshold)
@@ -148,13 +147,15 @@ class PhysicsLoopRunner:
         p, scene, station = self.parts, self.parts.scene, self.parts.station
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
-                               "object": [], "walls": [], "clock": time.perf_counter()}
+                               "object": [], "walls": [], "clock": time.perf_counter(),
+                               "unknown": []}
 
         def partial(used: int) -> TrialResult:
             return TrialResult(
                 object=self.object_id, objects=p.classifier.objects, decision=-1,
                 grasps=used, poses_deg=list(log["poses"]), beliefs=list(log["beliefs"]),
                 object_poses=list(log["object"]), wall_times_s=list(log["walls"]),
+                unknown_beliefs=list(log["unknown"]),
             )
 
         def monitor(root_context: Context) -> EventStatus:
@@ -180,9 +181,10 @@ class PhysicsLoopRunner:
                 log["walls"].append(now - log["clock"])
                 log["clock"] = now
                 log["beliefs"].append(p.classifier.belief(ctx).tolist())
+                log["unknown"].append(p.classifier.unknown_belief(ctx))
                 if progress is not None:
                     progress(used, partial(used))
-                if p.classifier.decision(ctx) >= 0 or used >= budget:
+                if p.classifier.decision(ctx) != -1 or used >= budget:
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
 

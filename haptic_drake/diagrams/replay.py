@@ -10,7 +10,7 @@ ends each run when the belief passes the threshold or the budget is spent.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +23,7 @@ from haptic_drake.catalog import resolve_object
 from haptic_drake.data.replay import RecordedGraspSource
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
-from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
@@ -53,12 +53,9 @@ def build_replay_diagram(
 ) -> ReplayDiagram:
     """Source + classifier + controller, wired by port name; exports ``belief``,
     ``decision`` and ``confidence``. ``yaws`` (rad) are the poses passive draws from
-    (default: the predictions' ring, else a 1-degree ring)."""
-    unknown = [o for o in test_db.objects if o not in recognizer.objects]
-    if unknown:
-        raise HapticDrakeError(
-            f"the test database has objects the training lacks: {', '.join(unknown)}"
-        )
+    (default: the predictions' ring, else a 1-degree ring). The test database may hold
+    objects the training lacks: they are presented as unknown objects (the reject
+    option, ``config.open_set``, can answer "unknown")."""
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     builder = DiagramBuilder()
@@ -94,9 +91,12 @@ class ReplayRunner:
         self.simulator.set_target_realtime_rate(0.0)
         self._default = parts.diagram.CreateDefaultContext()
 
-    def run(self, object_name: str, seed: int = 0, budget: int = 500) -> TrialResult:
+    def run(self, object_name: str, seed: int = 0, budget: int = 500,
+            until: Callable[[PPFClassifier, Context], bool] | None = None) -> TrialResult:
         """Grasp ``object_name`` until the belief passes the threshold or ``budget``
-        grasps are spent; ``seed`` fixes the exploration and the recognition noise."""
+        grasps are spent; ``seed`` fixes the exploration and the recognition noise.
+        ``until(classifier, its context)``, asked after each grasp, replaces the stop on
+        a decision (the open-set protocol runs on until every margin it sweeps decided)."""
         if budget < 1:
             raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
         seed = validate_seed(seed)
@@ -109,7 +109,7 @@ class ReplayRunner:
         p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
         p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
         db = p.source.database
-        log: dict[str, list] = {"beliefs": [], "rows": []}
+        log: dict[str, list] = {"beliefs": [], "rows": [], "unknown": []}
 
         def monitor(root_context: Context) -> EventStatus:
             ctx = p.classifier.GetMyContextFromRoot(root_context)
@@ -118,7 +118,9 @@ class ReplayRunner:
                 log["beliefs"].append(p.classifier.belief(ctx).tolist())
                 row = p.source.GetOutputPort("row").Eval(p.source.GetMyContextFromRoot(root_context))
                 log["rows"].append(int(row[0]))
-                if p.classifier.decision(ctx) >= 0 or used >= budget:
+                log["unknown"].append(p.classifier.unknown_belief(ctx))
+                done = p.classifier.decision(ctx) != -1 if until is None else until(p.classifier, ctx)
+                if done or used >= budget:
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
 
@@ -131,7 +133,7 @@ class ReplayRunner:
         return TrialResult(
             object=ycb_id, objects=p.classifier.objects, decision=p.classifier.decision(ctx),
             grasps=p.classifier.grasps_used(ctx), poses_deg=[float(y) for y in relative],
-            rows=rows, beliefs=log["beliefs"],
+            rows=rows, beliefs=log["beliefs"], unknown_beliefs=log["unknown"],
         )
 
 

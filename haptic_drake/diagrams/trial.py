@@ -12,7 +12,8 @@ class TrialResult:
     object: str
     objects: tuple[str, ...]
     decision: int
-    """Index into ``objects``, or -1 when the budget ran out first."""
+    """Index into ``objects``, -1 when the budget ran out first, or -2 "unknown" (the reject
+    option, :mod:`haptic_drake.recognition.open_set`)."""
     grasps: int
     poses_deg: list[float] = field(default_factory=list)
     """Hand yaw of each grasp relative to the object, degrees."""
@@ -26,15 +27,26 @@ class TrialResult:
     wall_times_s: list[float] = field(default_factory=list)
     """Physics only: wall-clock seconds from one classifier update to the next (the first
     from the run's start): one loop cycle per grasp but the first."""
+    unknown_beliefs: list[float] = field(default_factory=list)
+    """P(unknown) after each grasp (zeros without the reject option)."""
 
     @property
     def decided(self) -> bool:
-        return self.decision >= 0
+        """A decision was made: an object or "unknown" (False: the budget ran out)."""
+        return self.decision != -1
+
+    @property
+    def unknown(self) -> bool:
+        """The decision is "unknown" (none of the known objects)."""
+        return self.decision == -2
 
     @property
     def decided_object(self) -> str | None:
-        return self.objects[self.decision] if self.decided else None
+        return self.objects[self.decision] if self.decision >= 0 else None
 
     @property
     def correct(self) -> bool:
+        """The object named, or "unknown" for an object the training lacks."""
+        if self.unknown:
+            return self.object not in self.objects
         return self.decided_object == self.object

@@ -16,6 +16,12 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import validate_threshold
 from haptic_drake.recognition.likelihood import bayes_update
+from haptic_drake.recognition.open_set import (
+    OPEN_SET_STREAM,
+    OpenSetModel,
+    open_set_decision,
+    unknown_probability,
+)
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 
@@ -48,10 +54,14 @@ class PPFClassifier(LeafSystem):
             naming the counts, instead of losing grasps.
     Output ports:
         belief (M): P(o | Z_1..t) over ``recognizer.objects`` (uniform before any grasp).
-        decision (1): index of the decided object, -1 while no belief passes the threshold.
+        decision (1): index of the decided object, -1 while no belief passes the threshold,
+            -2 "unknown" (only with the reject option, ``config.open_set.enabled``: see
+            :mod:`haptic_drake.recognition.open_set`).
+        unknown_belief (1): P(unknown | Z_1..t), 0 without the reject option.
         confidence (1): the largest belief.
         grasps_used (1): how many grasps the belief has consumed.
-    State (discrete): belief (M); [grasps consumed] (a count, exact in a double).
+    State (discrete): belief (M); [grasps consumed] (a count, exact in a double);
+        [open-set evidence A, weight W] (zeros without the reject option).
     Context parameter (abstract): the noise seed, a Python int (exact at any size).
     Events: a periodic discrete update every ``poll_period`` s at ``poll_offset``: when
         ``grasp_count`` grew, draw N noisy samples of the contacts (seeded by the seed and
@@ -74,10 +84,17 @@ class PPFClassifier(LeafSystem):
         self._grasp_count = self.DeclareVectorInputPort("grasp_count", 1)
         self._belief = self.DeclareDiscreteState(np.full(M, 1.0 / M))
         self._counters = self.DeclareDiscreteState(np.zeros(1))  # [grasps used]
+        open_set = recognizer.config.open_set
+        self._open_set = OpenSetModel.from_table(
+            recognizer.table, recognizer.config.likelihood.smoothing, open_set,
+        ) if open_set.enabled else None
+        self._unknown = self.DeclareDiscreteState(np.zeros(2))  # [evidence A, weight W]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self.DeclareStateOutputPort("belief", self._belief)
         deps = {self.discrete_state_ticket(self._belief)}
-        self.DeclareVectorOutputPort("decision", 1, self._calc_decision, prerequisites_of_calc=deps)
+        unknown_deps = {self.discrete_state_ticket(self._unknown)}
+        self.DeclareVectorOutputPort("decision", 1, self._calc_decision,
+                                     prerequisites_of_calc=deps | unknown_deps)
         self.DeclareVectorOutputPort(
             "confidence", 1, self._calc_confidence, prerequisites_of_calc=deps
         )
@@ -85,6 +102,8 @@ class PPFClassifier(LeafSystem):
             "grasps_used", 1, self._calc_grasps_used,
             prerequisites_of_calc={self.discrete_state_ticket(self._counters)},
         )
+        self.DeclareVectorOutputPort("unknown_belief", 1, self._calc_unknown,
+                                     prerequisites_of_calc=unknown_deps)
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, poll_offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
 
@@ -110,7 +129,27 @@ class PPFClassifier(LeafSystem):
         return int(context.get_discrete_state(self._counters).get_value()[0])
 
     def decision(self, context: Context) -> int:
-        return decide(context.get_discrete_state(self._belief).get_value(), self._threshold)
+        belief = context.get_discrete_state(self._belief).get_value()
+        if self._open_set is None:
+            return decide(belief, self._threshold)
+        return open_set_decision(belief, self.unknown_belief(context), self._threshold)
+
+    @property
+    def open_set(self) -> OpenSetModel | None:
+        """The reject option's model, None when it is off."""
+        return self._open_set
+
+    def open_set_evidence(self, context: Context) -> tuple[float, float]:
+        """The summed open-set evidence and weight ``(A, W)`` (zeros when off)."""
+        a, w = context.get_discrete_state(self._unknown).get_value()
+        return float(a), float(w)
+
+    def unknown_belief(self, context: Context) -> float:
+        """P(unknown | Z_1..t) at the configured margin; 0 without the reject option."""
+        if self._open_set is None:
+            return 0.0
+        a, w = self.open_set_evidence(context)
+        return unknown_probability(a, w, self._open_set.config.margin, len(self.objects))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         used = self.grasps_used(context)
@@ -137,9 +176,25 @@ class PPFClassifier(LeafSystem):
         rng = np.random.default_rng([self.seed(context), finished])
         likelihood = self._recognizer.likelihood(contacts, rng)
         belief = context.get_discrete_state(self._belief).get_value()
+        if self._open_set is not None:
+            self._update_open_set(context, state, contacts, finished, belief)
         state.set_value(self._belief, bayes_update(belief, likelihood))
         state.set_value(self._counters, np.array([float(finished)]))
         return EventStatus.Succeeded()
+
+    def _update_open_set(self, context: Context, state: DiscreteValues, contacts: FingerContacts,
+                         finished: int, belief: np.ndarray) -> None:
+        """Add the grasp's open-set evidence, from its own noisy samples."""
+        rng = np.random.default_rng([self.seed(context), finished, OPEN_SET_STREAM])
+        r = self._recognizer
+        keys = r.sample_keys(contacts.position, contacts.normal, contacts.valid, rng)
+        found = self._open_set.evidence(r.table, keys, belief, r.config.noise.samples)
+        if found is not None:
+            a, w = context.get_discrete_state(self._unknown).get_value()
+            state.set_value(self._unknown, np.array([a + found[0], w + found[1]]))
+
+    def _calc_unknown(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, self.unknown_belief(context))
 
     def _calc_decision(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, self.decision(context))

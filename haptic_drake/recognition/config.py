@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 from haptic_drake.config_checks import check_fields, choice
 from haptic_drake.errors import ConfigError
+from haptic_drake.recognition.open_set import OpenSetConfig
 
 METHODS = ("PN", "P", "triangle")
 """PN: point pair features of positions and normals (the paper's PN); P: pair distances
@@ -119,12 +120,15 @@ class RecognitionConfig:
     likelihood: LikelihoodConfig = field(default_factory=LikelihoodConfig)
     threshold: float = 0.99
     """Decide once the largest belief passes this (the paper's beta)."""
+    open_set: OpenSetConfig = field(default_factory=OpenSetConfig)
+    """The reject option ("unknown"), off by default (:mod:`haptic_drake.recognition.open_set`)."""
 
     def validate(self) -> None:
         check_fields(self)
         self.features.validate()
         self.noise.validate()
         self.likelihood.validate()
+        self.open_set.validate()
         validate_threshold(self.threshold)
 
 
