@@ -23,12 +23,18 @@ examples:
   haptic-drake reproduce --methods PN P --explorations passive --trials 20
   haptic-drake reproduce --sweep noise --explorations passive --out results/noise
   haptic-drake reproduce --sweep match --out results/match     # find the paper-matched noise
+  haptic-drake reproduce --open-set --objects ycb20 --test heldout --workers 2 --out results/open_set
 
 Writes into --out: summary.json (every figure, configs, seeds, database SHA-256s,
 versions; the same command gives the same file), the paper's tables as CSV
 (table1_passive.csv, table2_active.csv, table_infogain.csv, table3_methods.csv,
 errors.csv, grasps_per_threshold.csv), four PNG figures, and run.json (wall time,
 machine). A sweep writes sweep_<kind>.csv/.json/.png. Prints Table III beside the paper's.
+--open-set runs the leave-one-out protocol of the reject option instead (each object
+left out of training and presented; the closed set with the reject option on and off;
+the ROC over its margin) and writes open_set.json, open_set_left_out.csv,
+open_set_closed.csv, open_set_roc.csv and open_set_roc.png (defaults there: PN, passive,
+both likelihoods, 25 trials, budget 60; docs/recognition.md, "Open set").
 --out is replaced whole at the end: the run is written into .OUT.partial-PID beside it
 and swapped in, so an interrupted, killed or full-disk run leaves --out as it was (an
 earlier run, or nothing); a killed run leaves its .OUT.partial-PID folder, to delete.
@@ -68,8 +74,9 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     from haptic_drake.cli.catalog_option import add_catalog_option
     add_catalog_option(p)
-    p.add_argument("--trials", type=int, default=DEFAULT_TRIALS,
-                   help="trials per object and cell (default %(default)s; a run takes at "
+    p.add_argument("--trials", type=int, default=None,
+                   help=f"trials per object and cell (default {DEFAULT_TRIALS}, 25 with "
+                   "--open-set; a run takes at "
                    f"most {MAX_RUN_TRIALS:,} trials, cells x objects x trials)")
     p.add_argument("--out", type=Path, default=None,
                    help="folder to write into (default results/reproduce, or "
@@ -108,6 +115,10 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask cluster at ADDRESS (e.g. tcp://host:8786); needs "
                    "dask.distributed and the same haptic-drake and data on every worker")
+    p.add_argument("--open-set", action="store_true",
+                   help="the leave-one-out protocol of the reject option (\"unknown\"): "
+                   "train without each object, present it; reject rates, the closed set "
+                   "with the option on and off, the ROC over its margin")
     p.add_argument("--no-figures", action="store_true",
                    help="write summary.json and the CSV tables only (a sweep always draws "
                    "its figure)")
@@ -136,8 +147,21 @@ def options(args: argparse.Namespace) -> Any:
     defaults = Options()
     scenario = _scenario(args)
     base = scenario.recognition if args.scenario is not None and args.config is None else None
+    trials = args.trials
+    if getattr(args, "open_set", False):
+        from haptic_drake.evaluation.open_set import OPEN_SET_BUDGET, OPEN_SET_TRIALS
+
+        if args.sweep:
+            raise UsageError("--open-set and --sweep exclude each other")
+        defaults = Options(methods=("PN",), explorations=("passive",))
+        trials = OPEN_SET_TRIALS if trials is None else trials
+        if args.budget is None and not scenario.budget:
+            args.budget = OPEN_SET_BUDGET
+    from haptic_drake.evaluation.protocol import DEFAULT_TRIALS
+
     return Options(
-        trials=args.trials, test=args.test, train=tuple(args.train or scenario.train),
+        trials=DEFAULT_TRIALS if trials is None else trials, test=args.test,
+        train=tuple(args.train or scenario.train),
         methods=_names(args.methods) or defaults.methods,
         explorations=_names(args.explorations) or defaults.explorations,
         likelihoods=_names(args.likelihoods) or defaults.likelihoods,
@@ -176,12 +200,19 @@ def run_reproduce(args: argparse.Namespace) -> int:
 
         print(dump_scenario(effective_scenario(args, opts)), end="")
         return 0
-    out = args.out or Path("results") / (f"sweep_{args.sweep}" if args.sweep else "reproduce")
+    out = args.out or Path("results") / (f"sweep_{args.sweep}" if args.sweep else
+                                         "open_set" if args.open_set else "reproduce")
     client = executor = None
     try:
         if args.scheduler:
             client, executor = _dask_executor(args.scheduler)
-        if args.sweep:
+        if args.open_set:
+            from haptic_drake.evaluation.open_set import format_open_set, reproduce_open_set
+
+            doc, wall = reproduce_open_set(opts, out, executor, args.workers,
+                                           not args.no_progress)
+            text = format_open_set(doc)
+        elif args.sweep:
             from haptic_drake.evaluation.sweep_report import run_sweep
 
             text, wall = run_sweep(args.sweep, opts, out, executor, args.workers,

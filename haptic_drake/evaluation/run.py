@@ -112,6 +112,9 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
 
     cells = all_cells(opts.methods, opts.explorations, opts.likelihoods)
     config = resolve_config(opts)
+    if config.open_set.enabled:
+        raise UsageError("the protocol's tables are closed-set: measure the reject option "
+                         "(open_set.enabled) with reproduce --open-set")
     train = load_databases(train_paths(opts.train, opts.objects))
     tests = load_databases([test_path(opts.test, opts.objects)])
     test_ref, test_db = next(iter(tests.items()))
@@ -131,12 +134,14 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
 def run_file_names() -> frozenset[str]:
     """Every file a protocol run or a sweep writes into ``--out``: the only files a
     folder may hold for ``reproduce`` to replace it."""
+    from haptic_drake.evaluation.open_set import FILES as OPEN_SET_FILES
     from haptic_drake.evaluation.plots import FIGURES
     from haptic_drake.evaluation.report import PAPER_TABLES
     from haptic_drake.evaluation.sweeps import SWEEPS
 
     return frozenset({"summary.json", "run.json", "table3_methods.csv", "errors.csv",
                       "grasps_per_threshold.csv", *PAPER_TABLES.values(), *FIGURES,
+                      *OPEN_SET_FILES,
                       *(f"sweep_{k}.{ext}" for k in SWEEPS for ext in ("csv", "json", "png"))})
 
 

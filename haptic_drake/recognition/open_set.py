@@ -29,9 +29,10 @@ the weights), so the whole trajectory of ``P(unknown)`` at any margin follows fr
 Decision (:func:`open_set_decision`): ``unknown`` (-2) once ``P(unknown)`` passes the
 threshold; an object once its belief passes the threshold while ``P(unknown) < 1/2``;
 else undecided (-1). The prior of "unknown" is that of one more object, ``1 / (M + 1)``.
-"""
 
-from __future__ import annotations
+No ``from __future__ import annotations`` here: pydrake's YAML reads :class:`OpenSetConfig`'s
+real field types.
+"""
 
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -83,15 +84,15 @@ class OpenSetModel:
     config: OpenSetConfig
 
     @classmethod
-    def from_table(cls, table: KeyTable, smoothing: float,
-                   config: OpenSetConfig | None = None) -> OpenSetModel:
+    def from_table(cls, table: "KeyTable", smoothing: float,
+                   config: "OpenSetConfig | None" = None) -> "OpenSetModel":
         counts = table.counts.astype(float)
         totals = counts.sum(axis=0)
         log_p = np.log((counts + smoothing) / (totals + smoothing * (table.keys.size + 1)))
         mu = (counts / np.maximum(totals, 1.0) * log_p).sum(axis=0)
         return cls(mu, float(smoothing), config or OpenSetConfig(enabled=True))
 
-    def evidence(self, table: KeyTable, keys: np.ndarray, belief: np.ndarray,
+    def evidence(self, table: "KeyTable", keys: np.ndarray, belief: np.ndarray,
                  samples: int) -> tuple[float, float] | None:
         """One grasp's ``(a, w)``: its log ratio of "unknown" to the known objects at
         margin 0, and its weight (the ratio at margin ``d`` is ``a - d * w``); None when
