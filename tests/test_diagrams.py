@@ -70,11 +70,20 @@ def test_active_exploration_does_not_repeat_poses(trained):
     assert len(set(result.poses_deg)) == len(result.poses_deg)
 
 
-def test_test_objects_must_be_known(trained):
+def test_test_objects_the_training_lacks_are_presented_as_unknown(trained):
+    from dataclasses import replace
+
+    from haptic_drake.recognition.open_set import OpenSetConfig
+
     ring, _, _ = trained
-    small = Recognizer.train(ring, RecognitionConfig(), seed=0, objects=ring.objects[:2])
-    with pytest.raises(HapticDrakeError, match="objects the training lacks: 024_bowl"):
-        build_replay_diagram(small, ring)
+    config = replace(RecognitionConfig(), open_set=OpenSetConfig(enabled=True))
+    small = Recognizer.train(ring, config, seed=0, objects=ring.objects[:2])
+    runner = ReplayRunner(build_replay_diagram(small, ring))
+    bowl = runner.run("bowl", seed=0, budget=30)
+    assert bowl.unknown and bowl.correct and bowl.decided_object is None
+    assert bowl.unknown_beliefs[-1] > 0.99 and len(bowl.unknown_beliefs) == bowl.grasps
+    mug = runner.run("mug", seed=0, budget=30)
+    assert mug.decided_object == "025_mug" and mug.unknown_beliefs[-1] < 0.5
 
 
 # The names the one-module ``haptic_drake.diagrams`` gave before it was split by role.

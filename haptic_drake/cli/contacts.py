@@ -34,6 +34,10 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
         raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
     expected = resolve_object(args.object).ycb_id if args.object else None
     config = load_recognition_config(args.config, args.method, args.likelihood)
+    if getattr(args, "reject", False):
+        from dataclasses import replace
+
+        config = replace(config, open_set=replace(config.open_set, enabled=True))
     threshold = config.threshold if args.threshold is None else args.threshold
     validate_threshold(threshold)
     grasps = read_contacts(args.contacts)
@@ -43,7 +47,9 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
     train_paths = list(args.train or train_paths_for([args.object] if args.object else None))
     recognizer = Recognizer.train([load(p, check=False) for p in train_paths], config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
-    decided = result.decided_object
+    from haptic_drake.recognition.open_set import decision_name
+
+    decided = decision_name(result.decision, result.objects)
     if args.json:
         print(json.dumps({
             "contacts": str(args.contacts), "objects": list(result.objects),
@@ -65,4 +71,6 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
             print(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
         else:
             print(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")
+    if decided == "unknown":
+        return 3
     return 0 if decided is not None else 1

@@ -16,6 +16,8 @@ from haptic_drake.recognition.config import LIKELIHOODS, METHODS
 from haptic_drake.sim.placement import BETWEEN
 
 REPLAY_BUDGET, PHYSICS_BUDGET = 500, 30
+EXIT_UNKNOWN = 3
+"""Exit status of a run that decided "unknown" (the reject option, ``--reject``)."""
 
 _EPILOG = """\
 examples:
@@ -23,13 +25,17 @@ examples:
   haptic-drake identify --object mug --method P --exploration active --seed 3
   haptic-drake identify --object baseball --replay data/grasps_heldout100.npz --json
   haptic-drake identify --physics --object mug --exploration active --threshold 0.95 --seed 3 --between shuffle
+  haptic-drake identify --object mug --leave-out mug --reject   # an object never trained on
 
 Training defaults to the committed ring and jittered-ring databases; --replay (the grasps
 to recognise) defaults to the first training database that holds the object. --physics grasps the object live
 instead (1.375 s of simulated time and 1-3 s of wall time per grasp; progress on
-stderr, one line per grasp, except when --json goes to a pipe). Exit status: 0 decided,
-1 the budget ran out before any belief passed the threshold (or the --render picture
-could not be written), 2 bad input, 130 interrupted.
+stderr, one line per grasp, except when --json goes to a pipe). --reject adds the
+hypothesis "unknown" (none of the known objects; docs/recognition.md, "Open set"); an
+object absent from the training databases (or left out with --leave-out) is presented as
+an unknown object. Exit status: 0 decided an object, 1 the budget ran out before any
+belief passed the threshold (or the --render picture could not be written), 2 bad input,
+3 decided "unknown" (--reject), 130 interrupted.
 """
 
 
@@ -71,6 +77,13 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, metavar="YAML",
                    help="RecognitionConfig YAML (noise, steps, likelihood options); the "
                    "flags above override it")
+    p.add_argument("--reject", action="store_true",
+                   help="the reject option: decide \"unknown\" when the grasps fit none of "
+                   "the known objects (exit status 3; off by default, docs/recognition.md)")
+    p.add_argument("--leave-out", action="append", metavar="OBJECT", default=None,
+                   help="train without this object (repeatable): presented, it is an "
+                   "unknown object; the replayed grasps still come from the databases "
+                   "that hold it")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--scenario", type=Path, metavar="YAML",
                    help="a whole run in one file (object, grasp physics and cycle, loop "
@@ -136,6 +149,8 @@ def effective_scenario(args: argparse.Namespace) -> Any:
         args.config, args.method or (None if given else "PN"),
         args.likelihood or (None if given else "votes"), base=scenario.recognition,
         threshold=args.threshold)
+    if getattr(args, "reject", False):
+        recognition = replace(recognition, open_set=replace(recognition.open_set, enabled=True))
     scenario = replace(
         scenario, recognition=recognition,
         object=args.object if args.object is not None else scenario.object,
@@ -178,6 +193,7 @@ def run_identify(args: argparse.Namespace) -> int:
         args.object, method=None, exploration=args.exploration, likelihood=None,
         seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
         note=_stderr_line("note"), recognition=scenario.recognition,
+        leave_out=args.leave_out or (),
     )
     if args.json:
         print(json.dumps({
@@ -185,7 +201,7 @@ def run_identify(args: argparse.Namespace) -> int:
             "method": setup.config.features.method, "exploration": setup.strategy,
             "likelihood": setup.config.likelihood.name, "threshold": setup.threshold,
             "seed": args.seed, "budget": args.budget,
-            "decision": trial.decided_object, "decided": trial.decided,
+            **decision_fields(trial, setup),
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
@@ -193,6 +209,25 @@ def run_identify(args: argparse.Namespace) -> int:
         }, indent=2))
     else:
         print(format_trial(trial, setup.threshold))
+    return exit_status(trial)
+
+
+def decision_fields(trial: Any, setup: Any) -> dict[str, Any]:
+    """The JSON fields of the decision: ``decision`` (a YCB id, ``"unknown"`` or null),
+    ``decided``, and the reject option's ``reject``, ``unknown_beliefs`` (P(unknown)
+    after each grasp) and ``left_out``."""
+    from haptic_drake.recognition.open_set import decision_name
+
+    return {"decision": decision_name(trial.decision, trial.objects), "decided": trial.decided,
+            "reject": setup.config.open_set.enabled,
+            "unknown_beliefs": [round(u, 6) for u in trial.unknown_beliefs],
+            "left_out": list(setup.left_out)}
+
+
+def exit_status(trial: Any) -> int:
+    """0 an object named, 1 the budget ran out, 3 "unknown"."""
+    if trial.unknown:
+        return EXIT_UNKNOWN
     return 0 if trial.decided else 1
 
 
@@ -218,15 +253,26 @@ def belief_columns(objects: Any) -> list[str]:
 
 
 def format_trial(trial: Any, threshold: float) -> str:
-    """The belief after each grasp as a compact table, then the decision."""
+    """The belief after each grasp as a compact table (with the reject option, a last
+    column P(unknown)), then the decision."""
     names = belief_columns(trial.objects)
     widths = [max(10, len(n)) for n in names]
     lines = [f"{'grasp':>5} {'yaw':>7}  " + " ".join(f"{n:>{w}}" for n, w in zip(names, widths))]
     for g, (yaw, belief) in enumerate(zip(trial.poses_deg, trial.beliefs), start=1):
         lines.append(f"{g:>5} {yaw:7.2f}  "
                      + " ".join(f"{b:{w}.4f}" for b, w in zip(belief, widths)))
-    if trial.decided:
+    unknown = list(getattr(trial, "unknown_beliefs", ()))
+    if any(u > 0 for u in unknown):
+        lines[0] += f" {'P(unknown)':>10}"
+        for g, u in enumerate(unknown[:len(lines) - 1], start=1):
+            lines[g] += f" {u:10.4f}"
+    if getattr(trial, "unknown", False):
         verdict = "correct" if trial.correct else f"WRONG, it was {trial.object}"
+        lines.append(f"decision: unknown after {trial.grasps} grasps "
+                     f"(P(unknown) > {threshold:g}; {verdict})")
+    elif trial.decided:
+        verdict = ("correct" if trial.correct else f"WRONG, it was {trial.object}"
+                   + (", which the training lacks" if trial.object not in trial.objects else ""))
         lines.append(f"decision: {trial.decided_object} after {trial.grasps} grasps "
                      f"(belief > {threshold:g}; {verdict})")
     else:
@@ -262,7 +308,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         seed=args.seed, budget=budget, train=args.train, between=between, meshcat=meshcat,
         progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
         note=_stderr_line("warning"), recognition=scenario.recognition,
-        grasp_config=scenario.grasp, loop=scenario.loop,
+        grasp_config=scenario.grasp, loop=scenario.loop, leave_out=args.leave_out or (),
     )
     if args.json:
         print(json.dumps({
@@ -270,7 +316,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "method": setup.config.features.method, "exploration": setup.strategy,
             "likelihood": setup.config.likelihood.name, "threshold": setup.threshold,
             "seed": args.seed, "budget": budget,
-            "decision": trial.decided_object, "decided": trial.decided,
+            **decision_fields(trial, setup),
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "train": [str(p) for p in setup.train_paths], "replay": None,
@@ -298,7 +344,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             pass
     if not rendered:
         return 1
-    return 0 if trial.decided else 1
+    return exit_status(trial)
 
 
 def format_physics_trial(trial: Any, threshold: float) -> str:

@@ -38,13 +38,16 @@ def identify_from_files(
     budget: int = 500, train: Sequence[str | Path] | None = None,
     replay: str | Path | None = None, config_path: str | Path | None = None,
     note: Callable[[str], None] | None = None, recognition: RecognitionConfig | None = None,
+    leave_out: Sequence[str] = (),
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
     input checked before any work (names list their choices). ``replay`` defaults to the
     first training database that holds the object. Databases made with other model files
     than the installed ones are replayed all the same: ``note`` (if given) gets one line
     saying so, and the setup's ``model_mismatch`` holds it. ``recognition`` (e.g. a
-    scenario's) stands in for the defaults when no ``config_path`` is given."""
+    scenario's) stands in for the defaults when no ``config_path`` is given. ``leave_out``:
+    objects trained without (an object the training lacks is presented as unknown; the
+    default replay is still the first training database that holds it)."""
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import model_mismatch
@@ -67,9 +70,10 @@ def identify_from_files(
     mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
     if mismatch is not None and note is not None:
         note(f"{mismatch}; replaying the recorded grasps as they are")
-    setup = replay_loop.make_replay(train_dbs, test_db, config, exploration, threshold)
+    setup = replay_loop.make_replay(_leave_out(train_dbs, leave_out), test_db, config,
+                                    exploration, threshold)
     setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
-                    model_mismatch=mismatch)
+                    model_mismatch=mismatch, left_out=_ids(leave_out))
     return setup.runner.run(object_name, seed=seed, budget=budget), setup
 
 
@@ -83,7 +87,7 @@ def identify_in_physics_from_files(
     progress: Callable[[int, TrialResult], None] | None = None,
     allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
     recognition: RecognitionConfig | None = None, grasp_config: GraspConfig | None = None,
-    loop: LoopCycleConfig | None = None,
+    loop: LoopCycleConfig | None = None, leave_out: Sequence[str] = (),
 ) -> tuple[TrialResult, PhysicsSetup]:
     """``identify --physics`` as a function: every input checked before any work.
 
@@ -123,10 +127,30 @@ def identify_in_physics_from_files(
                                      "pass --allow-model-mismatch to run anyway)")
         if note is not None:
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
-    setup = physics_loop.make_physics_loop(train_dbs, object_name, config, exploration,
-                                           threshold, grasp_config=grasp_config, loop=loop,
+    setup = physics_loop.make_physics_loop(_leave_out(train_dbs, leave_out), object_name,
+                                           config, exploration, threshold,
+                                           grasp_config=grasp_config, loop=loop,
                                            meshcat=meshcat)
-    setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch)
+    setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch,
+                    left_out=_ids(leave_out))
     result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
     return result, setup
 
+
+def _ids(names: Sequence[str]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(resolve_object(o).ycb_id for o in names))
+
+
+def _leave_out(train_dbs: list, leave_out: Sequence[str]) -> list:
+    """The training databases without the ``leave_out`` objects (each name checked); a
+    database left with no object is dropped, and nothing left to train on is an error."""
+    if not leave_out:
+        return train_dbs
+    from haptic_drake.data.subset import without_objects
+
+    for name in leave_out:
+        resolve_object(name)
+    kept = [db for db in (without_objects(db, leave_out) for db in train_dbs) if db.objects]
+    if not kept:
+        raise ConfigError("--leave-out leaves no object to train on")
+    return kept

@@ -282,6 +282,6 @@ def identify_measured(recognizer: Any, grasps: list[MeasuredGrasp], threshold: f
         result.labels.append(grasps[k - 1].label)
         result.grasps = classifier.grasps_used(ctx)
         result.decision = classifier.decision(ctx)
-        if result.decision >= 0:
+        if result.decision != -1:  # an object, or "unknown" (-2, the reject option)
             break
     return result

@@ -32,7 +32,7 @@ def without_objects(db: Any, objects: Sequence[str]) -> Any:
         if name in keep_objects:
             new_index[i] = keep_objects.index(name)
     rows = new_index[np.asarray(db.object_index)] >= 0
-    n = len(db)
+    n = np.asarray(db.object_index).shape[0]
     changes: dict[str, Any] = {}
     for f in dataclasses.fields(db):
         value = getattr(db, f.name)

@@ -220,6 +220,8 @@ class PhysicsSetup:
     model_mismatch: str | None = None
     """Which training databases were made with other model files than the installed ones
     (only with ``allow_model_mismatch``; None: all match)."""
+    left_out: tuple[str, ...] = ()
+    """Objects the training was made without (``identify --leave-out``)."""
 
 
 def make_physics_loop(

@@ -150,6 +150,8 @@ class ReplaySetup:
     model_mismatch: str | None = None
     """Which databases were made with other model files than the installed ones (None:
     all match); the replay uses their recorded grasps all the same."""
+    left_out: tuple[str, ...] = ()
+    """Objects the training was made without (``identify --leave-out``)."""
 
 
 

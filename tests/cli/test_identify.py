@@ -103,7 +103,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys, args, message):
     assert re.search(message, err), err
 
 
-def test_test_objects_the_training_lacks_are_refused(capsys, tmp_path):
+def test_objects_the_training_lacks_are_presented_as_unknown(capsys, tmp_path):
     from haptic_drake.data import load
 
     ring = load(RING, check=False)
@@ -115,6 +115,28 @@ def test_test_objects_the_training_lacks_are_refused(capsys, tmp_path):
         "position", "normal", "force", "valid", "status", "reason", "X_PO")}
     small = dc_replace(ring, objects=ring.objects[:2], **fields)
     small.save(tmp_path / "two.npz")
+    # the replay holds objects the training lacks: the mug is known all the same
     assert main(["identify", "--object", "mug", "--train", str(tmp_path / "two.npz"),
-                 "--replay", RING]) == 2
-    assert "objects the training lacks: 024_bowl" in capsys.readouterr().err
+                 "--replay", RING]) == 0
+    capsys.readouterr()
+    # the bowl is not: without the reject option it is named as a known object ...
+    _, out = run_json(capsys, "--object", "bowl", "--train", str(tmp_path / "two.npz"),
+                      "--replay", RING, "--budget", "40")
+    assert out["decision"] in (None, *ring.objects[:2]) and out["correct"] is False
+    assert out["reject"] is False and set(out["unknown_beliefs"]) == {0.0}
+    # ... with it, "unknown" (its own exit status, 3)
+    assert main(["identify", "--object", "bowl", "--train", str(tmp_path / "two.npz"),
+                 "--replay", RING, "--reject", "--json"]) == 3
+    out = json.loads(capsys.readouterr().out)
+    assert out["decision"] == "unknown" and out["decided"] and out["correct"]
+    assert out["unknown_beliefs"][-1] > 0.99 and out["reject"] is True
+
+
+def test_leave_out_presents_a_trained_object_as_unknown(capsys):
+    assert main(["identify", "--object", "mug", "--leave-out", "mug", "--reject"]) == 3
+    text = capsys.readouterr().out
+    assert "P(unknown)" in text.splitlines()[0] and "mug" not in text.splitlines()[0]
+    assert "decision: unknown after" in text and "; correct)" in text
+    _, out = run_json(capsys, "--object", "mug", "--leave-out", "mug")
+    assert out["left_out"] == ["025_mug"] and "025_mug" not in out["objects"]
+    assert out["decision"] != "025_mug" and out["correct"] is False

@@ -41,7 +41,7 @@ def test_ports_and_initial_state(dut):
     outputs = [classifier.get_output_port(i).get_name()
                for i in range(classifier.num_output_ports())]
     assert inputs == ["contacts", "grasp_count"]
-    assert outputs == ["belief", "decision", "confidence", "grasps_used"]
+    assert outputs == ["belief", "decision", "confidence", "grasps_used", "unknown_belief"]
     context = classifier.CreateDefaultContext()
     np.testing.assert_array_equal(classifier.GetOutputPort("belief").Eval(context), [0.5, 0.5])
     assert classifier.GetOutputPort("decision").Eval(context)[0] == -1

@@ -1,0 +1,163 @@
+"""The reject option: the "unknown" hypothesis, its evidence, its decision, its training."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+
+from haptic_drake.contact_types import FingerContacts
+from haptic_drake.data.subset import without_objects
+from haptic_drake.diagrams.trial import TrialResult
+from haptic_drake.errors import ConfigError
+from haptic_drake.recognition import PPFClassifier, Recognizer
+from haptic_drake.recognition.config import (
+    LikelihoodConfig,
+    NoiseConfig,
+    RecognitionConfig,
+)
+from haptic_drake.recognition.open_set import (
+    UNKNOWN,
+    OpenSetConfig,
+    OpenSetModel,
+    decision_name,
+    open_set_decision,
+    unknown_probability,
+)
+from tests.support.tiny_db import ring_database
+
+
+def three_shapes():
+    """'round' and 'oval' alike but near yaw 90; 'wide' unlike both."""
+    def oval(yaw):
+        return (0.03, 0.08 if abs(yaw - 90.0) < 20.0 else 0.06)
+    return ring_database({"round": lambda yaw: (0.03, 0.06), "oval": oval,
+                          "wide": lambda yaw: (0.11, 0.14)})
+
+
+def config(likelihood="naive_bayes", enabled=True, margin=1.0):
+    return RecognitionConfig(noise=NoiseConfig(position_mm=1.0, normal_deg=3.0),
+                             likelihood=LikelihoodConfig(name=likelihood),
+                             open_set=OpenSetConfig(enabled=enabled, margin=margin))
+
+
+def contacts_of(db, row) -> FingerContacts:
+    return FingerContacts(db.position[row], db.normal[row], db.force[row], db.valid[row])
+
+
+def run_grasps(classifier, db, rows, seed=3):
+    """Feed ``rows`` one grasp at a time; the belief, P(unknown) and decision after each."""
+    context = classifier.CreateDefaultContext()
+    classifier.set_seed(context, seed)
+    state = classifier.AllocateDiscreteVariables()
+    out = []
+    for k, row in enumerate(rows, start=1):
+        classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, row)))
+        classifier.GetInputPort("grasp_count").FixValue(context, [float(k)])
+        classifier.CalcForcedDiscreteVariableUpdate(context, state)
+        context.SetDiscreteState(state)
+        out.append((classifier.belief(context),
+                    float(classifier.GetOutputPort("unknown_belief").Eval(context)[0]),
+                    int(classifier.GetOutputPort("decision").Eval(context)[0])))
+    return out
+
+
+def test_off_by_default_and_checked():
+    assert RecognitionConfig().open_set.enabled is False
+    with pytest.raises(ConfigError, match="evidence_per_grasp"):
+        replace(RecognitionConfig(), open_set=OpenSetConfig(evidence_per_grasp=0.0)).validate()
+    with pytest.raises(ConfigError, match="open_set"):
+        OpenSetConfig(margin=float("nan")).validate()
+
+
+def test_the_reject_option_is_read_from_yaml(tmp_path):
+    from haptic_drake.recognition.config import load_recognition_config
+
+    path = tmp_path / "r.yaml"
+    path.write_text("open_set: {enabled: true, margin: 0.5}\n")
+    loaded = load_recognition_config(path)
+    assert loaded.open_set == OpenSetConfig(enabled=True, margin=0.5)
+
+
+def test_mu_is_each_objects_mean_key_log_probability_under_its_own_table():
+    table = Recognizer.train(three_shapes(), config(), seed=0).table
+    model = OpenSetModel.from_table(table, 0.01)
+    s = 0.01
+    for o in range(3):
+        c = table.counts[:, o].astype(float)
+        p = (c + s) / (c.sum() + s * (table.keys.size + 1))
+        assert model.mu[o] == pytest.approx(float((c / c.sum()) @ np.log(p)))
+
+
+def test_prior_is_one_more_object_and_the_margin_is_linear():
+    assert unknown_probability(0.0, 0.0, 1.0, 4) == pytest.approx(0.2)
+    a, w = 3.0, 2.0
+    lo = [np.log(unknown_probability(a, w, m, 4) / (1 - unknown_probability(a, w, m, 4)))
+          for m in (0.0, 0.5, 1.0)]
+    assert np.diff(lo) == pytest.approx([-1.0, -1.0])
+    assert unknown_probability(-1e6, 1.0, 1.0, 4) == 0.0
+
+
+def test_decision_rule():
+    belief = np.array([0.995, 0.005])
+    assert open_set_decision(belief, 0.999, 0.99) == UNKNOWN
+    assert open_set_decision(belief, 0.2, 0.99) == 0
+    assert open_set_decision(belief, 0.6, 0.99) == -1  # "unknown" more likely: not named
+    assert open_set_decision(np.array([0.6, 0.4]), 0.2, 0.99) == -1
+    assert decision_name(UNKNOWN, ("a", "b")) == "unknown"
+    assert decision_name(1, ("a", "b")) == "b" and decision_name(-1, ("a", "b")) is None
+
+
+@pytest.mark.parametrize("likelihood", ["votes", "naive_bayes"])
+def test_the_belief_is_the_same_with_the_reject_option_on(likelihood):
+    db = three_shapes()
+    rows = [int(np.flatnonzero(db.object_index == 1)[i]) for i in (9, 3, 20, 8)]
+    on = run_grasps(PPFClassifier(Recognizer.train(db, config(likelihood), seed=0)), db, rows)
+    off = run_grasps(PPFClassifier(Recognizer.train(db, config(likelihood, False), seed=0)),
+                     db, rows)
+    for (b_on, u_on, _), (b_off, u_off, _) in zip(on, off):
+        np.testing.assert_array_equal(b_on, b_off)
+        assert u_off == 0.0 and 0.0 < u_on < 1.0
+
+
+@pytest.mark.parametrize("likelihood", ["votes", "naive_bayes"])
+def test_an_object_never_trained_on_is_rejected_and_a_known_one_named(likelihood):
+    db = three_shapes()
+    known = without_objects(db, ["wide"])
+    classifier = PPFClassifier(Recognizer.train(known, config(likelihood), seed=0), 0.99)
+    wide = np.flatnonzero(db.object_index == 2)[[0, 5, 11, 17, 23, 29]]
+    trace = run_grasps(classifier, db, wide)
+    assert trace[-1][2] == UNKNOWN and trace[-1][1] > 0.99
+    # A known object at yaws drawn as passive would: mostly its common grasps, now and
+    # then one that tells it from its twin (a sequence of its rare grasps alone would look
+    # unlike its typical keys: docs/recognition.md, "Open set").
+    oval = np.flatnonzero(db.object_index == 1)[[0, 9, 18, 27, 10, 3, 8, 20, 14, 25, 31, 9]]
+    decisions = [d for _, _, d in run_grasps(classifier, db, oval)]
+    assert UNKNOWN not in decisions
+    if likelihood == "naive_bayes":  # the votes need more grasps to tell the twins apart
+        assert 1 in decisions
+
+
+def test_without_objects_trains_what_a_database_without_them_would():
+    db = three_shapes()
+    small = without_objects(db, ["oval"])
+    assert small.objects == ("round", "wide") and len(small.object_index) == 72
+    assert set(np.unique(small.object_index)) == {0, 1}
+    a = Recognizer.train(small, config(), seed=0).table
+    b = Recognizer.train(db, config(), seed=0, objects=("round", "wide")).table
+    np.testing.assert_array_equal(a.keys, b.keys)
+    np.testing.assert_array_equal(a.counts, b.counts)
+    assert without_objects(db, ["mug"]) is db  # holds none of them: itself
+
+
+def test_trial_result_of_an_unknown():
+    rejected = TrialResult("mug", ("round", "oval"), decision=-2, grasps=3)
+    assert rejected.decided and rejected.unknown and rejected.correct
+    assert rejected.decided_object is None
+    wrongly = TrialResult("round", ("round", "oval"), decision=-2, grasps=3)
+    assert not wrongly.correct
+    named = TrialResult("mug", ("round", "oval"), decision=0, grasps=3)
+    assert named.decided and not named.unknown and not named.correct
+    assert not TrialResult("round", ("round", "oval"), decision=-1, grasps=3).decided
