@@ -1,0 +1,122 @@
+"""reproduce --open-set: the leave-one-out protocol reads every margin off one trajectory,
+and what it reads is what the classifier itself decides."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from haptic_drake.evaluation.open_set import (
+    FILES,
+    auroc,
+    plan_open_set,
+    run_open_set,
+    write_open_set,
+)
+from haptic_drake.evaluation.run import Options
+
+
+def test_auroc():
+    assert auroc([(0.0, 1.0)]) == 1.0
+    assert auroc([(0.5, 0.5)]) == 0.5
+    assert auroc([(0.1, 0.8), (0.3, 0.9)]) == pytest.approx(
+        0.1 * 0.4 + 0.2 * 0.85 + 0.7 * 0.95, abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def small_run():
+    opts = Options(trials=2, test="heldout", methods=("PN",), explorations=("passive",),
+                   likelihoods=("naive_bayes",), budget=15, first_seed=4)
+    spec, dbs = plan_open_set(opts)
+    return spec, dbs, run_open_set(spec, progress=False)
+
+
+def test_every_object_left_out_and_the_closed_set(small_run):
+    spec, _, records = small_run
+    assert spec.objects == spec.known and len(spec.objects) == 5
+    loo = [r for r in records if r.left_out is not None]
+    closed = [r for r in records if r.left_out is None]
+    assert [(r.left_out, r.object) for r in loo] == [(o, o) for o in spec.objects for _ in (4, 5)]
+    assert [(r.object, r.seed) for r in closed] == [(o, s) for o in spec.objects for s in (4, 5)]
+    assert all(len(r.outcomes) == len(spec.margins) + 1 for r in records)
+    assert all(r.outcomes[i] != r.object for r in loo for i in range(len(r.outcomes)))
+
+
+def test_the_margins_read_off_are_what_the_classifier_decides(small_run):
+    from haptic_drake.data.subset import without_objects
+    from haptic_drake.diagrams import ReplayRunner, build_replay_diagram
+    from haptic_drake.recognition import Recognizer
+
+    spec, dbs, records = small_run
+    train = [dbs[r] for r in spec.train]
+    config = replace(spec.config, likelihood=replace(spec.config.likelihood, name="naive_bayes"))
+    tables = {}
+    for r in records[::3]:
+        if r.left_out not in tables:
+            dbs_r = train if r.left_out is None else [without_objects(d, [r.left_out])
+                                                      for d in train]
+            tables[r.left_out] = Recognizer.train(dbs_r, config, seed=0).table
+        for margin in (None, 0.5, 2.0):  # None: the reject option off
+            on = replace(config.open_set, enabled=margin is not None, margin=margin or 1.0)
+            recognizer = Recognizer(tables[r.left_out], replace(config, open_set=on))
+            runner = ReplayRunner(build_replay_diagram(recognizer, dbs[spec.test]))
+            trial = runner.run(r.object, seed=r.seed, budget=spec.budget)
+            i = -1 if margin is None else spec.margins.index(margin)
+            named = "unknown" if trial.unknown else trial.decided_object
+            assert (named, trial.grasps) == (r.outcomes[i], r.grasps[i]), (r, margin)
+
+
+def test_the_files_of_a_run(small_run, tmp_path):
+    spec, dbs, records = small_run
+    doc = write_open_set(spec, records, dbs, tmp_path / "out", "cmd", {"wall_time_s": 1.0})
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted([*FILES, "run.json"])
+    again = json.loads((tmp_path / "out" / "open_set.json").read_text())
+    assert again["cells"] == json.loads(json.dumps(doc["cells"]))
+    (cell,) = again["cells"]
+    assert cell["label"] == "PN+passive+naive_bayes"
+    assert set(cell["left_out"]) == set(spec.objects) == set(cell["closed_set"])
+    assert 0.0 <= cell["totals"]["auroc"] <= 1.0
+    assert [p["margin"] for p in cell["roc"]] == list(spec.margins)
+    rows = (tmp_path / "out" / "open_set_roc.csv").read_text().splitlines()
+    assert rows[0].startswith("cell,margin,") and len(rows) == 1 + len(spec.margins)
+
+
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
+OPEN_SET_RUNS = sorted(p.parent.name for p in RESULTS.glob("*/open_set.json"))
+
+
+def test_open_set_results_are_committed():
+    assert {"open_set_paper5_heldout", "open_set_ycb20_heldout"} <= set(OPEN_SET_RUNS)
+
+
+@pytest.mark.parametrize("run", OPEN_SET_RUNS)
+def test_a_committed_open_set_run_is_reproduced_by_rerunning_a_slice(run):
+    """The databases are the committed ones, and one left-out object of one cell (every
+    trial, its closed-set trials too) rerun now gives the same figures."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from haptic_drake.data.defaults import data_dir
+    from haptic_drake.evaluation.open_set import OpenSetSpec, summarize
+    from haptic_drake.evaluation.protocol import Cell, DatabaseRef, file_sha256
+    from haptic_drake.recognition.config import RecognitionConfig
+
+    doc = json.loads((RESULTS / run / "open_set.json").read_text())
+    p = doc["protocol"]
+
+    def ref(entry):
+        path = data_dir() / entry["name"]
+        assert file_sha256(path) == entry["sha256"], f"{entry['name']} changed: rerun {run}"
+        return DatabaseRef(str(path), entry["sha256"])
+
+    cell_doc = doc["cells"][-1]
+    k = min(p["objects"], key=lambda o: cell_doc["left_out"][o]["grasps_to_reject"] or 99)
+    spec = OpenSetSpec(tuple(ref(e) for e in p["train"]), ref(p["test"]), (k,),
+                       tuple(p["known_objects"]), (Cell(*cell_doc["label"].split("+")),),
+                       yaml_load_typed(schema=RecognitionConfig, data=p["config_yaml"]),
+                       p["trials_per_object"], p["seeds"][0], p["budget"], tuple(p["margins"]))
+    again = summarize(spec, run_open_set(spec, progress=False))["cells"][0]
+    assert again["left_out"][k] == cell_doc["left_out"][k]
+    assert again["closed_set"][k] == cell_doc["closed_set"][k]
