@@ -83,8 +83,8 @@ def all_samples() -> list[Sample]:
 
 
 def run(argv: list[str], timeout: float = 900.0) -> str:
-    """stdout of ``haptic-drake ARGV`` run from the repository's root (exit 0 or 1: a
-    decision or a spent budget are both outputs; anything else is an error)."""
+    """stdout of ``haptic-drake ARGV`` run from the repository's root (exit 0, 1 or 3: a
+    decision, a spent budget and "unknown" are all outputs; anything else is an error)."""
     env = dict(os.environ)
     env.setdefault("DRAKE_ALLOW_NETWORK", "package_map")
     done = subprocess.run(
@@ -92,7 +92,7 @@ def run(argv: list[str], timeout: float = 900.0) -> str:
          "sys.exit(main(sys.argv[1:]))", *argv],
         cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout,
     )
-    if done.returncode not in (0, 1):
+    if done.returncode not in (0, 1, 3):
         raise RuntimeError(f"haptic-drake {shlex.join(argv)} exited {done.returncode}:\n"
                            f"{done.stderr[-3000:]}")
     return done.stdout

@@ -140,3 +140,13 @@ def test_leave_out_presents_a_trained_object_as_unknown(capsys):
     _, out = run_json(capsys, "--object", "mug", "--leave-out", "mug")
     assert out["left_out"] == ["025_mug"] and "025_mug" not in out["objects"]
     assert out["decision"] != "025_mug" and out["correct"] is False
+
+
+def test_physics_presents_an_object_left_out_of_training_as_unknown(capsys):
+    """The closed loop in physics grasps the bowl live against tables trained without it."""
+    code = main(["identify", "--physics", "--object", "bowl", "--leave-out", "bowl", "--reject",
+                 "--budget", "3", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["physics"] and out["left_out"] == ["024_bowl"] and "024_bowl" not in out["objects"]
+    assert len(out["unknown_beliefs"]) == out["grasps"] <= 3
+    assert (code, out["decision"], out["correct"]) == (3, "unknown", True)
