@@ -117,3 +117,28 @@ def test_an_output_path_that_is_a_file_is_refused_before_any_work(capsys, tmp_pa
     _bad(capsys, [*SMALL, "--out", str(blocker)], str(blocker))
     _bad(capsys, [*SMALL, "--out", str(blocker / "sub")], "is a file")
     assert blocker.read_text() == "x"
+
+
+def test_open_set_writes_its_files_and_records_the_command(tmp_path, capsys):
+    from haptic_drake.evaluation.open_set import FILES as OPEN_SET_FILES
+
+    out = tmp_path / "open"
+    assert main(["reproduce", "--open-set", "--train", RING, "--test", "ring", "--objects",
+                 "mug", "--likelihoods", "naive_bayes", "--trials", "2", "--budget", "12",
+                 "--no-progress", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "PN+passive+naive_bayes: left-out rejected" in printed and "025_mug" in printed
+    assert {p.name for p in out.iterdir()} == {*OPEN_SET_FILES, "run.json"}
+    doc = json.loads((out / "open_set.json").read_text())
+    assert doc["command"].startswith("haptic-drake reproduce --open-set --trials 2 --test ring")
+    assert doc["protocol"]["objects"] == ["025_mug"] and len(doc["protocol"]["known_objects"]) == 5
+    # the same folder takes the next open-set run; the closed-set protocol refuses the option
+    assert main(["reproduce", "--open-set", "--train", RING, "--objects", "mug", "--likelihoods",
+                 "naive_bayes", "--trials", "1", "--budget", "5", "--no-progress",
+                 "--out", str(out)]) == 0
+    config = tmp_path / "on.yaml"
+    config.write_text("open_set: {enabled: true}\n")
+    assert main(["reproduce", "--config", str(config), "--trials", "1",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "--open-set" in capsys.readouterr().err
+    assert main(["reproduce", "--open-set", "--sweep", "noise", "--out", str(tmp_path / "y")]) == 2
