@@ -45,7 +45,10 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
     if budget < 1:
         raise UsageError(f"--budget must be >= 1 grasp, got {budget}")
     train_paths = list(args.train or train_paths_for([args.object] if args.object else None))
-    recognizer = Recognizer.train([load(p, check=False) for p in train_paths], config, seed=0)
+    from haptic_drake.cli.identify_files import _leave_out
+
+    train_dbs = _leave_out([load(p, check=False) for p in train_paths], args.leave_out or ())
+    recognizer = Recognizer.train(train_dbs, config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
     from haptic_drake.recognition.open_set import decision_name
 
@@ -65,7 +68,9 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
         print(f"{'grasp':>5} {'from':>16}  " + " ".join(f"{s:>10}" for s in short))
         for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
             print(f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief))
-        if decided is not None:
+        if decided == "unknown":
+            print(f"decision: unknown after {result.grasps} grasps (P(unknown) > {threshold:g})")
+        elif decided is not None:
             verdict = "" if expected is None else ("; correct" if decided == expected
                                                    else f"; WRONG, expected {expected}")
             print(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")

@@ -150,3 +150,17 @@ def test_physics_presents_an_object_left_out_of_training_as_unknown(capsys):
     assert out["physics"] and out["left_out"] == ["024_bowl"] and "024_bowl" not in out["objects"]
     assert len(out["unknown_beliefs"]) == out["grasps"] <= 3
     assert (code, out["decision"], out["correct"]) == (3, "unknown", True)
+
+
+def test_measured_contacts_of_an_object_left_out_are_unknown(capsys, tmp_path):
+    from haptic_drake.data import load
+    from haptic_drake.data.subset import without_objects
+
+    held = load(DATA / "grasps_heldout100.npz", check=False)
+    bowl = without_objects(held, [o for o in held.objects if o != "024_bowl"])
+    bowl.to_csv(tmp_path / "bowl.csv")
+    args = ["identify", "--contacts", str(tmp_path / "bowl.csv"), "--train", RING, "--reject"]
+    assert main([*args, "--leave-out", "bowl", "--json"]) == 3
+    assert json.loads(capsys.readouterr().out)["decision"] == "unknown"
+    assert main(args) == 0
+    assert "decision: 024_bowl" in capsys.readouterr().out
