@@ -57,16 +57,18 @@ class PPFClassifier(LeafSystem):
         decision (1): index of the decided object, -1 while no belief passes the threshold,
             -2 "unknown" (only with the reject option, ``config.open_set.enabled``: see
             :mod:`haptic_drake.recognition.open_set`).
-        unknown_belief (1): P(unknown | Z_1..t), 0 without the reject option.
         confidence (1): the largest belief.
         grasps_used (1): how many grasps the belief has consumed.
-    State (discrete): belief (M); [grasps consumed] (a count, exact in a double);
-        [open-set evidence A, weight W] (zeros without the reject option).
+    State (discrete): belief (M); [grasps consumed] (a count, exact in a double).
     Context parameter (abstract): the noise seed, a Python int (exact at any size).
     Events: a periodic discrete update every ``poll_period`` s at ``poll_offset``: when
         ``grasp_count`` grew, draw N noisy samples of the contacts (seeded by the seed and
         the grasp number), key them, look them up, and apply Eq. 3. Also forced.
     Parameters: the trained :class:`Recognizer` and the threshold beta.
+    Reject option (``recognizer.config.open_set``): a further output port
+        unknown_belief (1), P(unknown | Z_1..t) (0 without the option), and discrete state
+        [open-set evidence A, weight W] (zeros without it), summed from each grasp's own
+        noisy samples (:mod:`haptic_drake.recognition.open_set`).
     """
 
     def __init__(
@@ -84,17 +86,11 @@ class PPFClassifier(LeafSystem):
         self._grasp_count = self.DeclareVectorInputPort("grasp_count", 1)
         self._belief = self.DeclareDiscreteState(np.full(M, 1.0 / M))
         self._counters = self.DeclareDiscreteState(np.zeros(1))  # [grasps used]
-        open_set = recognizer.config.open_set
-        self._open_set = OpenSetModel.from_table(
-            recognizer.table, recognizer.config.likelihood.smoothing, open_set,
-        ) if open_set.enabled else None
-        self._unknown = self.DeclareDiscreteState(np.zeros(2))  # [evidence A, weight W]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self.DeclareStateOutputPort("belief", self._belief)
         deps = {self.discrete_state_ticket(self._belief)}
-        unknown_deps = {self.discrete_state_ticket(self._unknown)}
         self.DeclareVectorOutputPort("decision", 1, self._calc_decision,
-                                     prerequisites_of_calc=deps | unknown_deps)
+                                     prerequisites_of_calc={self.xd_ticket()})  # and open set
         self.DeclareVectorOutputPort(
             "confidence", 1, self._calc_confidence, prerequisites_of_calc=deps
         )
@@ -102,10 +98,9 @@ class PPFClassifier(LeafSystem):
             "grasps_used", 1, self._calc_grasps_used,
             prerequisites_of_calc={self.discrete_state_ticket(self._counters)},
         )
-        self.DeclareVectorOutputPort("unknown_belief", 1, self._calc_unknown,
-                                     prerequisites_of_calc=unknown_deps)
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, poll_offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
+        self._declare_open_set(recognizer)
 
     @property
     def objects(self) -> tuple[str, ...]:
@@ -133,6 +128,17 @@ class PPFClassifier(LeafSystem):
         if self._open_set is None:
             return decide(belief, self._threshold)
         return open_set_decision(belief, self.unknown_belief(context), self._threshold)
+
+    def _declare_open_set(self, recognizer: Recognizer) -> None:
+        """The reject option's model (None when off), state and port."""
+        open_set = recognizer.config.open_set
+        self._open_set = OpenSetModel.from_table(
+            recognizer.table, recognizer.config.likelihood.smoothing, open_set,
+        ) if open_set.enabled else None
+        self._unknown = self.DeclareDiscreteState(np.zeros(2))  # [evidence A, weight W]
+        self.DeclareVectorOutputPort(
+            "unknown_belief", 1, self._calc_unknown,
+            prerequisites_of_calc={self.discrete_state_ticket(self._unknown)})
 
     @property
     def open_set(self) -> OpenSetModel | None:
