@@ -34,6 +34,7 @@ No ``from __future__ import annotations`` here: pydrake's YAML reads :class:`Ope
 real field types.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -97,6 +98,12 @@ class OpenSetModel:
         """One grasp's ``(a, w)``: its log ratio of "unknown" to the known objects at
         margin 0, and its weight (the ratio at margin ``d`` is ``a - d * w``); None when
         the grasp has no usable key."""
+        return combined_evidence([(self, table, keys)], belief, samples)
+
+    def terms(self, table: "KeyTable", keys: np.ndarray,
+              samples: int) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """One table's share of a grasp: ``w m`` (M,) (its tempered log P(Z | o)), ``w mu``
+        (M,) and ``w``; None without a usable key."""
         keys = np.asarray(keys, dtype=np.int64).ravel()
         if keys.size == 0:
             return None
@@ -104,12 +111,27 @@ class OpenSetModel:
         denominator = table.totals + self.smoothing * (table.keys.size + 1)
         m = np.log(counts + self.smoothing).mean(axis=0) - np.log(denominator)
         w = self.config.evidence_per_grasp * keys.size / max(samples, 1)
-        with np.errstate(divide="ignore"):
-            joint = np.log(np.asarray(belief, dtype=float)) + w * m  # log b_o P(Z | o)
-        top = joint.max()
-        log_known = top + np.log(np.exp(joint - top).sum())  # log P(Z | known)
-        posterior = np.exp(joint - log_known)
-        return float(w * (posterior @ self.mu) - log_known), float(w)
+        return w * m, w * self.mu, w
+
+
+def combined_evidence(parts: "Sequence[tuple[OpenSetModel, KeyTable, np.ndarray]]",
+                      belief: np.ndarray, samples: int) -> tuple[float, float] | None:
+    """One grasp's ``(a, w)`` over several key tables (feature families, whose likelihoods
+    multiply): ``log P(Z | o)`` and the background level add up over the parts, each
+    part's model over its own table; None when no part has a usable key."""
+    found = [t for t in (model.terms(table, keys, samples) for model, table, keys in parts)
+             if t is not None]
+    if not found:
+        return None
+    log_l = sum(t[0] for t in found)
+    level = sum(t[1] for t in found)
+    w = float(sum(t[2] for t in found))
+    with np.errstate(divide="ignore"):
+        joint = np.log(np.asarray(belief, dtype=float)) + log_l  # log b_o P(Z | o)
+    top = joint.max()
+    log_known = top + np.log(np.exp(joint - top).sum())  # log P(Z | known)
+    posterior = np.exp(joint - log_known)
+    return float(posterior @ level - log_known), w
 
 
 def unknown_probability(evidence: float, weight: float, margin: float, objects: int) -> float:

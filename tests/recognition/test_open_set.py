@@ -161,3 +161,20 @@ def test_trial_result_of_an_unknown():
     named = TrialResult("mug", ("round", "oval"), decision=0, grasps=3)
     assert named.decided and not named.unknown and not named.correct
     assert not TrialResult("round", ("round", "oval"), decision=-1, grasps=3).decided
+
+
+def test_evidence_over_several_tables_adds_up():
+    """Split one table's keys into two parts: the same evidence (families add up)."""
+    from haptic_drake.recognition.open_set import combined_evidence
+
+    db = three_shapes()
+    recognizer = Recognizer.train(db, config(), seed=0)
+    model = OpenSetModel.from_table(recognizer.table, 0.01)
+    keys = recognizer.sample_keys(db.position[80], db.normal[80], db.valid[80],
+                                  np.random.default_rng(1))
+    belief = np.array([0.2, 0.5, 0.3])
+    whole = model.evidence(recognizer.table, keys, belief, 50)
+    split = combined_evidence([(model, recognizer.table, keys[:40]),
+                               (model, recognizer.table, keys[40:])], belief, 50)
+    assert split == pytest.approx(whole, rel=1e-12)
+    assert combined_evidence([(model, recognizer.table, keys[:0])], belief, 50) is None
