@@ -39,6 +39,10 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
     if hand_families(config.features.method):
         raise UsageError(f"--contacts: measured contacts carry no hand reading, so method "
                          f"{config.features.method} cannot be used; choose PN, P or triangle")
+    if getattr(args, "reject", False):
+        from dataclasses import replace
+
+        config = replace(config, open_set=replace(config.open_set, enabled=True))
     threshold = config.threshold if args.threshold is None else args.threshold
     validate_threshold(threshold)
     grasps = read_contacts(args.contacts)
@@ -46,9 +50,14 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
     if budget < 1:
         raise UsageError(f"--budget must be >= 1 grasp, got {budget}")
     train_paths = list(args.train or train_paths_for([args.object] if args.object else None))
-    recognizer = Recognizer.train([load(p, check=False) for p in train_paths], config, seed=0)
+    from haptic_drake.cli.identify_files import _leave_out
+
+    train_dbs = _leave_out([load(p, check=False) for p in train_paths], args.leave_out or ())
+    recognizer = Recognizer.train(train_dbs, config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
-    decided = result.decided_object
+    from haptic_drake.recognition.open_set import decision_name
+
+    decided = decision_name(result.decision, result.objects)
     if args.json:
         print(json.dumps({
             "contacts": str(args.contacts), "objects": list(result.objects),
@@ -64,10 +73,14 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
         print(f"{'grasp':>5} {'from':>16}  " + " ".join(f"{s:>10}" for s in short))
         for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
             print(f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief))
-        if decided is not None:
+        if decided == "unknown":
+            print(f"decision: unknown after {result.grasps} grasps (P(unknown) > {threshold:g})")
+        elif decided is not None:
             verdict = "" if expected is None else ("; correct" if decided == expected
                                                    else f"; WRONG, expected {expected}")
             print(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
         else:
             print(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")
+    if decided == "unknown":
+        return 3
     return 0 if decided is not None else 1

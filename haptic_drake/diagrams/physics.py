@@ -27,7 +27,7 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.diagrams.compose import add_classifier, add_controller
-from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
@@ -88,8 +88,7 @@ def build_physics_loop_diagram(
     loop = loop or LoopCycleConfig()
     config.validate()
     loop.validate(config.scene.plant.time_step)
-    if resolve_object(object_name).ycb_id not in recognizer.objects:
-        raise HapticDrakeError(f"the training lacks {resolve_object(object_name).ycb_id}")
+    # An object the training lacks is an unknown object (the reject option can say so).
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
     classifier = add_classifier(builder, station, recognizer, threshold)
@@ -149,7 +148,7 @@ class PhysicsLoopRunner:
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
                                "object": [], "walls": [], "clock": time.perf_counter(),
-                               "actions": []}
+                               "actions": [], "unknown": []}
 
         def partial(used: int) -> TrialResult:
             return TrialResult(
@@ -157,6 +156,7 @@ class PhysicsLoopRunner:
                 grasps=used, poses_deg=list(log["poses"]), beliefs=list(log["beliefs"]),
                 object_poses=list(log["object"]), wall_times_s=list(log["walls"]),
                 actions=list(log["actions"]),
+                unknown_beliefs=list(log["unknown"]),
             )
 
         def monitor(root_context: Context) -> EventStatus:
@@ -184,9 +184,10 @@ class PhysicsLoopRunner:
                 log["beliefs"].append(p.classifier.belief(ctx).tolist())
                 log["actions"].append(int(p.controller.GetOutputPort("grasp_action").Eval(
                     p.controller.GetMyContextFromRoot(root_context))[0]))
+                log["unknown"].append(p.classifier.unknown_belief(ctx))
                 if progress is not None:
                     progress(used, partial(used))
-                if p.classifier.decision(ctx) >= 0 or used >= budget:
+                if p.classifier.decision(ctx) != -1 or used >= budget:
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
 
@@ -223,6 +224,8 @@ class PhysicsSetup:
     model_mismatch: str | None = None
     """Which training databases were made with other model files than the installed ones
     (only with ``allow_model_mismatch``; None: all match)."""
+    left_out: tuple[str, ...] = ()
+    """Objects the training was made without (``identify --leave-out``)."""
 
 
 def make_physics_loop(

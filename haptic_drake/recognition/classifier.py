@@ -17,6 +17,12 @@ from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import validate_threshold
 from haptic_drake.recognition.features import MAX_ACTIONS
 from haptic_drake.recognition.likelihood import bayes_update
+from haptic_drake.recognition.open_set import (
+    OPEN_SET_STREAM,
+    OpenSetModel,
+    open_set_decision,
+    unknown_probability,
+)
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 
@@ -54,7 +60,9 @@ class PPFClassifier(LeafSystem):
             unconnected means action 0.
     Output ports:
         belief (M): P(o | Z_1..t) over ``recognizer.objects`` (uniform before any grasp).
-        decision (1): index of the decided object, -1 while no belief passes the threshold.
+        decision (1): index of the decided object, -1 while no belief passes the threshold,
+            -2 "unknown" (only with the reject option, ``config.open_set.enabled``: see
+            :mod:`haptic_drake.recognition.open_set`).
         confidence (1): the largest belief.
         grasps_used (1): how many grasps the belief has consumed.
         grasps_ignored (1): how many of them had fewer than two valid fingers (no finger
@@ -67,6 +75,10 @@ class PPFClassifier(LeafSystem):
         the grasp number; the hand reading's from a stream of its own), key them per
         feature family, look them up, and apply Eq. 3. Also forced.
     Parameters: the trained :class:`Recognizer` and the threshold beta.
+    Reject option (``recognizer.config.open_set``): a further output port
+        unknown_belief (1), P(unknown | Z_1..t) (0 without the option), and discrete state
+        [open-set evidence A, weight W] (zeros without it), summed from each grasp's own
+        noisy samples (:mod:`haptic_drake.recognition.open_set`).
     """
 
     def __init__(
@@ -91,7 +103,8 @@ class PPFClassifier(LeafSystem):
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self.DeclareStateOutputPort("belief", self._belief)
         deps = {self.discrete_state_ticket(self._belief)}
-        self.DeclareVectorOutputPort("decision", 1, self._calc_decision, prerequisites_of_calc=deps)
+        self.DeclareVectorOutputPort("decision", 1, self._calc_decision,
+                                     prerequisites_of_calc={self.xd_ticket()})  # and open set
         self.DeclareVectorOutputPort(
             "confidence", 1, self._calc_confidence, prerequisites_of_calc=deps
         )
@@ -106,6 +119,7 @@ class PPFClassifier(LeafSystem):
         )
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, poll_offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
+        self._declare_open_set(recognizer)
 
     @property
     def objects(self) -> tuple[str, ...]:
@@ -133,7 +147,38 @@ class PPFClassifier(LeafSystem):
         return int(context.get_discrete_state(self._counters).get_value()[1])
 
     def decision(self, context: Context) -> int:
-        return decide(context.get_discrete_state(self._belief).get_value(), self._threshold)
+        belief = context.get_discrete_state(self._belief).get_value()
+        if self._open_set is None:
+            return decide(belief, self._threshold)
+        return open_set_decision(belief, self.unknown_belief(context), self._threshold)
+
+    def _declare_open_set(self, recognizer: Recognizer) -> None:
+        """The reject option's model (None when off), state and port."""
+        open_set = recognizer.config.open_set
+        self._open_set = OpenSetModel.from_table(
+            recognizer.table, recognizer.config.likelihood.smoothing, open_set,
+        ) if open_set.enabled else None
+        self._unknown = self.DeclareDiscreteState(np.zeros(2))  # [evidence A, weight W]
+        self.DeclareVectorOutputPort(
+            "unknown_belief", 1, self._calc_unknown,
+            prerequisites_of_calc={self.discrete_state_ticket(self._unknown)})
+
+    @property
+    def open_set(self) -> OpenSetModel | None:
+        """The reject option's model, None when it is off."""
+        return self._open_set
+
+    def open_set_evidence(self, context: Context) -> tuple[float, float]:
+        """The summed open-set evidence and weight ``(A, W)`` (zeros when off)."""
+        a, w = context.get_discrete_state(self._unknown).get_value()
+        return float(a), float(w)
+
+    def unknown_belief(self, context: Context) -> float:
+        """P(unknown | Z_1..t) at the configured margin; 0 without the reject option."""
+        if self._open_set is None:
+            return 0.0
+        a, w = self.open_set_evidence(context)
+        return unknown_probability(a, w, self._open_set.config.margin, len(self.objects))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         used = self.grasps_used(context)
@@ -171,6 +216,8 @@ class PPFClassifier(LeafSystem):
         likelihood = self._recognizer.likelihood(
             contacts, rng, hand, action, np.random.default_rng([seed, finished, 1]))
         belief = context.get_discrete_state(self._belief).get_value()
+        if self._open_set is not None:
+            self._update_open_set(context, state, contacts, finished, belief, action)
         state.set_value(self._belief, bayes_update(belief, likelihood))
         ignored = self.grasps_ignored(context) + int(np.count_nonzero(contacts.valid) < 2)
         state.set_value(self._counters, np.array([float(finished), float(ignored)]))
@@ -184,6 +231,21 @@ class PPFClassifier(LeafSystem):
             raise HapticDrakeError(f"PPFClassifier: grasp_action must be a whole action index in "
                                    f"0..{MAX_ACTIONS - 1}, got {value!r}")
         return int(value)
+
+    def _update_open_set(self, context: Context, state: DiscreteValues, contacts: FingerContacts,
+                         finished: int, belief: np.ndarray, action: int = 0) -> None:
+        """Add the grasp's open-set evidence, from its own noisy samples (keyed by the
+        grasp's action, as the tables are)."""
+        rng = np.random.default_rng([self.seed(context), finished, OPEN_SET_STREAM])
+        r = self._recognizer
+        keys = r.sample_keys(contacts.position, contacts.normal, contacts.valid, rng, action)
+        found = self._open_set.evidence(r.table, keys, belief, r.config.noise.samples)
+        if found is not None:
+            a, w = context.get_discrete_state(self._unknown).get_value()
+            state.set_value(self._unknown, np.array([a + found[0], w + found[1]]))
+
+    def _calc_unknown(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, self.unknown_belief(context))
 
     def _calc_decision(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, self.decision(context))
