@@ -16,7 +16,7 @@ string one of its values, the plant's included (:data:`PLANT_CHOICES`).
 import math
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
 from pathlib import Path
-from typing import Dict, TypeVar
+from typing import Dict, List, TypeVar
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
@@ -177,12 +177,91 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
     }
 
 
-def _scene_approaches() -> Dict[str, ApproachConfig]:
-    """The built-in objects' approaches, and the active user catalogue's objects' (each
-    entry's own, or derived from its size: haptic_drake.object_catalog)."""
+def per_object_approaches() -> Dict[str, ApproachConfig]:
+    """The per-object approaches (tuned by object identity): the built-in objects', and
+    the active user catalogue's objects' (each entry's own, or derived from its size:
+    haptic_drake.object_catalog). Only for database studies (``collect --approach
+    per-object``): the default is the measured policy (:class:`ApproachPolicy`), which
+    does not know the object."""
     from haptic_drake.object_catalog import user_approaches
 
     return _default_approaches() | user_approaches()
+
+
+def _scene_approaches() -> Dict[str, ApproachConfig]:
+    """None: every object is grasped by the measured policy (``scene.policy``)."""
+    return {}
+
+
+@dataclass
+class GraspAction:
+    """One way to grasp, the same for every object: a top grasp with F1/F2 spread
+    ``spread_deg`` and the palm surface ``above_top`` above the object's *measured* top
+    (an :class:`~haptic_drake.sim.pose_sensor.ObjectTopSensor`), never lower than the
+    policy's ``floor_height``. Its index in ``scene.actions`` is what flows through the
+    diagram (``grasp_action``) and the database (``action_index``)."""
+
+    name: str = "spread0"
+    spread_deg: float = 0.0
+    """F1/F2 spread (0: F1, F2 opposite F3; 60: a tripod)."""
+    above_top: float = 0.045
+    """Palm surface above the measured top at the end of the approach (m)."""
+
+    def validate(self, where: str = "scene.actions") -> None:
+        if not self.name or not self.name.replace("_", "").replace("-", "").isalnum():
+            raise ConfigError(f"{where}: action name {self.name!r} must be a non-empty word "
+                              "(letters, digits, '_' or '-')")
+        if not 0.0 <= self.spread_deg <= 180.0:
+            raise ConfigError(f"{where}: action {self.name}: spread_deg must be in [0, 180], "
+                              f"got {self.spread_deg:g}")
+        if not 0.0 <= self.above_top < FINGER_REACH:
+            raise ConfigError(
+                f"{where}: action {self.name}: above_top must be in [0, {FINGER_REACH:g}) m "
+                f"(the finger reach), got {self.above_top:g}: the fingers would close above the top")
+
+
+def default_actions() -> List[GraspAction]:
+    """The action set shared by every object (benchmarks/README.md, "One approach
+    policy"): spread 0 and a tripod (spread 60 deg) 45 mm above the top, and spread 0
+    20 mm lower (for objects taller than the floor allows)."""
+    return [
+        GraspAction("spread0", 0.0, 0.045),
+        GraspAction("tripod", 60.0, 0.045),
+        GraspAction("low", 0.0, 0.025),
+    ]
+
+
+@dataclass
+class ApproachPolicy:
+    """The one approach for every object that has no entry in ``scene.approaches``: a top
+    approach with the same standoff and palm offset for all, the spread from the action,
+    and the palm surface at ``max(floor_height, measured_top + action.above_top)`` at the
+    end of the approach, ``measured_top`` from the diagram's ObjectTopSensor (read when
+    the cycle starts: at each latch in the closed loop)."""
+
+    standoff: float = 0.03
+    """Distance the wrist travels along the approach axis (m)."""
+    palm_offset: float = 0.0
+    """Shift of the palm centre along the palm's +y (toward F3), m."""
+    floor_height: float = 0.12
+    """Lowest palm surface height (m): the straight open fingers reach FINGER_REACH
+    (124.5 mm) in front of it, so lower the open fingertips would dig into the support."""
+
+    def palm_height(self, action: GraspAction, measured_top: float) -> float:
+        """The rule: the palm surface height at the end of the approach (m)."""
+        return max(self.floor_height, float(measured_top) + action.above_top)
+
+    def approach(self, action: GraspAction) -> ApproachConfig:
+        """The ApproachConfig of ``action`` at the floor height (the reference pose the
+        scene welds the palm at; the measured height is a wrist offset from it)."""
+        return ApproachConfig(direction="top", height=self.floor_height, standoff=self.standoff,
+                              spread_deg=action.spread_deg, palm_offset=self.palm_offset)
+
+    def validate(self) -> None:
+        if self.standoff < 0:
+            raise ConfigError(f"scene.policy: standoff must be >= 0, got {self.standoff:g} m")
+        if not self.floor_height > 0:
+            raise ConfigError(f"scene.policy: floor_height must be > 0, got {self.floor_height:g} m")
 
 
 @dataclass
@@ -403,6 +482,13 @@ class SceneConfig:
     wrist: WristConfig = field(default_factory=WristConfig)
     hand: HandConfig = field(default_factory=HandConfig)
     approaches: Dict[str, ApproachConfig] = field(default_factory=_scene_approaches)
+    """Per-object approaches, keyed by YCB id (empty by default): an object with an entry
+    is grasped its own way (a database study, ``collect --approach per-object``; the
+    databases collected before the policy record theirs), every other object by
+    ``policy`` and ``actions``."""
+    policy: ApproachPolicy = field(default_factory=ApproachPolicy)
+    actions: List[GraspAction] = field(default_factory=default_actions)
+    """The action set shared by every object (index = ``action_index``)."""
     hand_gravity: bool = False
     """The wrist stands for a gravity-compensated arm, so the hand feels no gravity."""
     object_resolution_hint: float | None = 0.01
@@ -430,6 +516,27 @@ class SceneConfig:
                 raise ConfigError(f"scene.{name} must be > 0 (or unset), got {hint:g} m")
         for key, approach in self.approaches.items():
             approach.validate(approach_object(key))
+        self.policy.validate()
+        if not self.actions:
+            raise ConfigError("scene.actions: needs at least one action")
+        for action in self.actions:
+            action.validate()
+        names = [a.name for a in self.actions]
+        if len(set(names)) != len(names):
+            raise ConfigError(f"scene.actions: action names must be distinct, got {names}")
+
+    def action_names(self, object_id: str | None = None) -> List[str]:
+        """The actions' names in index order; ``["per-object"]`` for an object grasped by
+        its own approach (its one action)."""
+        if object_id is not None and object_id in self.approaches:
+            return ["per-object"]
+        return [a.name for a in self.actions]
+
+    def action_index(self, name: str) -> int:
+        names = [a.name for a in self.actions]
+        if name not in names:
+            raise ConfigError(f"unknown action {name!r}; the actions are {', '.join(names)}")
+        return names.index(name)
 
 
 def approach_object(key: str) -> ObjectInfo:

@@ -72,6 +72,8 @@ class GraspPose:
     object_dx: float = 0.0
     object_dy: float = 0.0
     object_yaw_deg: float = 0.0
+    action_index: int = 0
+    """Which action of the scene's set (``scene.actions``) grasps: 0 the first."""
 
 
 @dataclass(frozen=True)

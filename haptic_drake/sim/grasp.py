@@ -23,7 +23,14 @@ from pydrake.systems.framework import (
     LeafSystem,
 )
 
-from haptic_drake.config import ApproachConfig, GraspConfig, GraspCycleConfig
+from haptic_drake.config import (
+    ApproachConfig,
+    ApproachPolicy,
+    GraspAction,
+    GraspConfig,
+    GraspCycleConfig,
+)
+from haptic_drake.errors import ConfigError
 from haptic_drake.contact_types import (
     FINGER_NAMES,
     FingerContacts,
@@ -33,6 +40,7 @@ from haptic_drake.contact_types import (
 from haptic_drake.failures import is_simulation_failure
 from haptic_drake.sim.contacts import ContactExtractor
 from haptic_drake.sim.hand import GRIP_SIZE, BarrettHandDriver
+from haptic_drake.sim.pose_sensor import ObjectTopSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 from haptic_drake.sim.settle import SettleDetector, settled_monitor
 
@@ -51,9 +59,12 @@ def grip_setpoint(tau: float, cycle: GraspCycleConfig, approach: ApproachConfig)
 
 
 def wrist_setpoint(
-    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float
+    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float,
+    offset: float = 0.0,
 ) -> np.ndarray:
-    """Wrist desired state (yaw, approach, their rates) at cycle time ``tau``."""
+    """Wrist desired state (yaw, approach, their rates) at cycle time ``tau``; ``offset``
+    (m along the approach axis) shifts the whole cycle: the measured approach height
+    (:func:`approach_offset`)."""
     t_retreat = cycle.read_time + cycle.release_time
     if tau < t_retreat:
         s, ds = smoothstep(tau / cycle.approach_time)
@@ -61,48 +72,103 @@ def wrist_setpoint(
     else:
         s, ds = smoothstep((tau - t_retreat) / cycle.retreat_time)
         slide, rate = approach.standoff * (1.0 - s), -approach.standoff * ds / cycle.retreat_time
-    return np.array([yaw, slide, 0.0, rate])
+    return np.array([yaw, offset + slide, 0.0, rate])
 
 
 def cycle_setpoints(
-    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float
+    tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float,
+    offset: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command and wrist desired state at cycle time ``tau``: the whole schedule."""
-    return grip_setpoint(tau, cycle, approach), wrist_setpoint(tau, cycle, approach, yaw)
+    return grip_setpoint(tau, cycle, approach), wrist_setpoint(tau, cycle, approach, yaw, offset)
+
+
+def approach_offset(policy: ApproachPolicy, action: GraspAction, measured_top: float) -> float:
+    """The wrist offset along the (downward) approach axis that puts the palm surface at
+    the policy's height for ``measured_top``, from the floor height the palm is welded at
+    (negative: higher)."""
+    return policy.floor_height - policy.palm_height(action, measured_top)
+
+
+class ActionPlan:
+    """The approach of each action of a scene: the measured policy's (one per action,
+    spread from the action, height from the measured top) or an object's own (one action,
+    no offset). Shared by the GraspSequencer and the GraspCycler."""
+
+    def __init__(self, approach: ApproachConfig, policy: ApproachPolicy | None = None,
+                 actions: list[GraspAction] | None = None):
+        self.policy, self.actions = policy, list(actions or [])
+        self.measured = policy is not None
+        self.approaches = ([policy.approach(a) for a in self.actions] if self.measured
+                           else [approach])
+
+    @classmethod
+    def of(cls, scene: GraspScene, config: GraspConfig) -> ActionPlan:
+        if scene.measured:
+            return cls(scene.approach, config.scene.policy, config.scene.actions)
+        return cls(scene.approach)
+
+    def __len__(self) -> int:
+        return len(self.approaches)
+
+    def index(self, action: float) -> int:
+        """The action index a ``grasp_action`` value or a pose names (checked)."""
+        k = int(round(float(action)))
+        if not 0 <= k < len(self.approaches):
+            what = (f"{len(self.approaches)} actions" if self.measured
+                    else "one action (the object's own approach)")
+            raise ConfigError(f"action index {action!r} out of range: the scene has {what}")
+        return k
+
+    def offset(self, k: int, measured_top: float) -> float:
+        """Wrist offset of action ``k`` for ``measured_top`` (0 for an object's own)."""
+        if not self.measured:
+            return 0.0
+        return approach_offset(self.policy, self.actions[k], measured_top)
 
 
 class GraspSequencer(LeafSystem):
     """The grasp cycle's clock.
 
+    Input ports:
+        object_top (1): the measured top (m), from an ObjectTopSensor; read by
+            :func:`initialize_grasp` for the measured approach height.
     Output ports:
         grip (4): for :class:`BarrettHandDriver`'s grip input.
         wrist_desired_state (4): yaw, approach, and their rates, for the wrist servos.
-    State (discrete): cycle start time (s) and the yaw phi of this cycle (rad).
+    State (discrete): cycle start time (s), the yaw phi of this cycle (rad), the wrist
+        offset (m, the measured height) and the action index.
+    Parameters: the cycle and the approach; ``plan`` the actions (default: the approach
+        alone).
     """
 
-    def __init__(self, cycle: GraspCycleConfig, approach: ApproachConfig):
+    def __init__(self, cycle: GraspCycleConfig, approach: ApproachConfig,
+                 plan: ActionPlan | None = None):
         super().__init__()
         cycle.validate()
         self._cycle, self._approach = cycle, approach
-        self._state = self.DeclareDiscreteState(np.zeros(2))
+        self.plan = plan or ActionPlan(approach)
+        self.DeclareVectorInputPort("object_top", 1)
+        self._state = self.DeclareDiscreteState(np.zeros(4))
         deps = {self.time_ticket(), self.xd_ticket()}
         self.DeclareVectorOutputPort("grip", GRIP_SIZE, self._calc_grip, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort(
             "wrist_desired_state", 4, self._calc_wrist, prerequisites_of_calc=deps
         )
 
-    def start_cycle(self, context: Context, start_time: float, yaw: float) -> None:
-        context.SetDiscreteState(self._state, np.array([start_time, yaw]))
+    def start_cycle(self, context: Context, start_time: float, yaw: float,
+                    offset: float = 0.0, action: int = 0) -> None:
+        context.SetDiscreteState(self._state, np.array([start_time, yaw, offset, action]))
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
-        start, _ = context.get_discrete_state(self._state).get_value()
-        output.SetFromVector(grip_setpoint(context.get_time() - start, self._cycle, self._approach))
+        start, _, _, k = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(grip_setpoint(context.get_time() - start, self._cycle,
+                                           self.plan.approaches[int(k)]))
 
     def _calc_wrist(self, context: Context, output: BasicVector) -> None:
-        start, yaw = context.get_discrete_state(self._state).get_value()
-        output.SetFromVector(
-            wrist_setpoint(context.get_time() - start, self._cycle, self._approach, yaw)
-        )
+        start, yaw, offset, k = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(wrist_setpoint(context.get_time() - start, self._cycle,
+                                            self.plan.approaches[int(k)], yaw, offset))
 
 
 @dataclass(frozen=True)
@@ -114,6 +180,7 @@ class GraspDiagram:
     extractor: ContactExtractor
     settle: SettleDetector | None = None
     """Only with the settled read (``config.cycle.settle``)."""
+    top_sensor: ObjectTopSensor | None = None
 
 
 def build_grasp_diagram(
@@ -132,7 +199,12 @@ def build_grasp_diagram(
     plant.SetDefaultFloatingBaseBodyPose(scene.object_body, object_pose())
     driver = builder.AddNamedSystem("hand_driver", BarrettHandDriver(
         plant, scene.hand, config.scene.hand, initial_motor=np.array([0.0, 0.0, 0.0, spread])))
-    sequencer = builder.AddNamedSystem("grasp_sequencer", GraspSequencer(config.cycle, scene.approach))
+    sequencer = builder.AddNamedSystem("grasp_sequencer", GraspSequencer(
+        config.cycle, scene.approach, ActionPlan.of(scene, config)))
+    top = builder.AddNamedSystem("object_top_sensor", ObjectTopSensor(
+        plant, scene.scene_graph, scene.object_body))
+    builder.Connect(plant.get_body_poses_output_port(), top.GetInputPort("body_poses"))
+    builder.Connect(top.GetOutputPort("object_top"), sequencer.GetInputPort("object_top"))
     extractor = builder.AddNamedSystem(
         "contact_extractor",
         ContactExtractor(plant, scene.hand, scene.object_body, config.contacts),
@@ -157,7 +229,7 @@ def build_grasp_diagram(
         MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
         )
-    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor, settle)
+    return GraspDiagram(builder.Build(), scene, driver, sequencer, extractor, settle, top)
 
 
 def initialize_grasp(parts: GraspDiagram, context: Context, pose: GraspPose,
@@ -175,7 +247,22 @@ def initialize_grasp(parts: GraspDiagram, context: Context, pose: GraspPose,
         plant_context, scene.object_body,
         object_pose(pose.object_dx, pose.object_dy, pose.object_yaw_deg),
     )
-    parts.sequencer.start_cycle(parts.sequencer.GetMyMutableContextFromRoot(context), 0.0, yaw)
+    sequencer = parts.sequencer
+    seq_context = sequencer.GetMyMutableContextFromRoot(context)
+    plan = sequencer.plan
+    k = plan.index(pose.action_index)
+    offset = 0.0
+    if plan.measured:  # the palm's height from the measured top, the spread from the action
+        offset = plan.offset(k, sequencer.GetInputPort("object_top").Eval(seq_context)[0])
+        scene.approach_joint.set_translation(plant_context, offset)
+    if k != 0:  # the model's start state has action 0's spread
+        spread = math.radians(plan.approaches[k].spread_deg)
+        for finger in ("F1", "F2"):
+            scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_angle(
+                plant_context, spread)
+        parts.driver.set_motor(parts.driver.GetMyMutableContextFromRoot(context),
+                               np.array([0.0, 0.0, 0.0, spread]))
+    sequencer.start_cycle(seq_context, 0.0, yaw, offset, k)
 
 
 def validate_yaw(yaw_deg: float) -> float:

@@ -1,11 +1,14 @@
 """ObjectYawSensor: the object's yaw from the plant's body poses, the stand-in for a pose
-sensor (an external camera, say) that the active strategies need."""
+sensor (an external camera, say) that the active strategies need; ObjectHeightSensor its
+lift; ObjectTopSensor its highest point (a depth camera looking down), for the measured
+approach height."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import Body
@@ -71,3 +74,74 @@ class ObjectHeightSensor(_ObjectPoseReading):
 
     def __init__(self, object_body: Body):
         super().__init__(object_body, "object_height", height_of)
+
+
+def _shape_support(shape) -> "Callable[[np.ndarray, np.ndarray], float] | None":
+    """``top(R_WG, p_WG)``: the highest z in W of ``shape`` at pose (R_WG, p_WG), exact:
+    the support function in +z of a primitive, or the highest vertex of a mesh's convex
+    hull (the highest point of any mesh is a hull vertex). None: a shape with no top
+    (a half space)."""
+    from pydrake.geometry import Box, Capsule, Convex, Cylinder, Ellipsoid, HalfSpace, Mesh, Sphere
+
+    if isinstance(shape, Sphere):
+        r = shape.radius()
+        return lambda R, p: p[2] + r
+    if isinstance(shape, Ellipsoid):
+        axes = np.array([shape.a(), shape.b(), shape.c()])
+        return lambda R, p: p[2] + float(np.linalg.norm(R[2] * axes))
+    if isinstance(shape, (Cylinder, Capsule)):
+        r, half = shape.radius(), shape.length() / 2
+        if isinstance(shape, Capsule):  # a segment swept by a sphere
+            return lambda R, p: p[2] + half * abs(R[2, 2]) + r
+        return lambda R, p: p[2] + half * abs(R[2, 2]) + r * math.sqrt(max(0.0, 1.0 - R[2, 2] ** 2))
+    if isinstance(shape, Box):
+        half = np.array([shape.width(), shape.depth(), shape.height()]) / 2
+        return lambda R, p: p[2] + float(np.abs(R[2]) @ half)
+    if isinstance(shape, (Mesh, Convex)):
+        hull = shape.GetConvexHull()  # scaled, in G
+        vertices = np.array([hull.vertex(i) for i in range(hull.num_vertices())]).T  # (3, k)
+        return lambda R, p: p[2] + float(np.max(R[2] @ vertices))
+    if isinstance(shape, HalfSpace):
+        return None
+    raise TypeError(f"ObjectTopSensor: no support function for a {type(shape).__name__}")
+
+
+def object_top_function(plant, scene_graph, object_body: Body) -> Callable[[RigidTransform], float]:
+    """``top(X_WO)``: the highest point (z in W, m) of ``object_body``'s collision
+    geometry with the body at X_WO, from the geometry itself (any primitive or mesh)."""
+    inspector = scene_graph.model_inspector()
+    parts = []
+    for gid in plant.GetCollisionGeometriesForBody(object_body):
+        support = _shape_support(inspector.GetShape(gid))
+        if support is not None:
+            X_BG = inspector.GetPoseInFrame(gid)
+            parts.append((X_BG.rotation().matrix(), X_BG.translation(), support))
+    if not parts:
+        raise ValueError(f"body {object_body.name()} has no collision geometry with a top")
+
+    def top(X_WO: RigidTransform) -> float:
+        R_WO, p_WO = X_WO.rotation().matrix(), X_WO.translation()
+        return max(s(R_WO @ R, p_WO + R_WO @ p) for R, p, s in parts)
+
+    return top
+
+
+class ObjectTopSensor(_ObjectPoseReading):
+    """The highest point of the object above the support: the stand-in for a depth camera
+    looking down on the table, which sees the object's top whatever the object is.
+
+    Computed exactly from the object's collision geometry (support functions of the
+    primitives, the convex hull's vertices of a mesh) at its current pose, so it follows
+    an object that was moved or tilted.
+
+    Input ports:
+        body_poses: ``plant.get_body_poses_output_port()``.
+    Output ports:
+        object_top (1): m, z of the highest point in W (the support's top face is z = 0),
+            for the grasp's measured approach height (``scene.policy``).
+    Parameters: the plant, its scene graph and the object body (the geometry is read
+        once here, from the scene graph's model).
+    """
+
+    def __init__(self, plant, scene_graph, object_body: Body):
+        super().__init__(object_body, "object_top", object_top_function(plant, scene_graph, object_body))

@@ -67,6 +67,9 @@ class GraspScene:
     yaw_joint: RevoluteJoint
     approach_joint: PrismaticJoint
     approach: ApproachConfig
+    measured: bool = False
+    """The approach is the measured policy's (``scene.policy``, ``scene.actions``): its
+    height comes from the ObjectTopSensor; False: the object's own (``scene.approaches``)."""
 
 
 # Per direction: palm orientation R_YP in the wrist-yaw frame and the approach axis
@@ -277,10 +280,12 @@ def add_grasp_scene(
     info = resolve_object(object_name)
     for key in config.approaches:
         approach_object(key)  # an approach for an object not in the catalogue
-    if info.ycb_id not in config.approaches:
-        raise ConfigError(f"scene.approaches has no approach for {info.ycb_id}")
     config.validate()  # every rule, before anything is built
-    approach = config.approaches[info.ycb_id]
+    measured = info.ycb_id not in config.approaches
+    # The policy's palm is welded at the floor height; the measured height is a wrist
+    # offset from there (haptic_drake.sim.grasp.approach_offset).
+    approach = (config.policy.approach(config.actions[0]) if measured
+                else config.approaches[info.ycb_id])
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     hand = add_barrett_hand(plant, gains=config.hand)
     parser = Parser(plant)
@@ -313,7 +318,7 @@ def add_grasp_scene(
     return GraspScene(
         plant=plant, scene_graph=scene_graph, hand=hand, wrist=wrist, object_instance=obj,
         object_info=info, object_body=object_body, palm=palm,
-        yaw_joint=yaw, approach_joint=slide, approach=approach,
+        yaw_joint=yaw, approach_joint=slide, approach=approach, measured=measured,
     )
 
 
