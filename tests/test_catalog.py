@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.catalog import (
     DEFAULT_OBJECT_SET,
     OBJECT_SETS,
@@ -87,9 +88,10 @@ def test_help_names_the_sets(capsys):
     assert "paper5" in text and "ycb20" in text
 
 
-def test_every_ycb20_object_has_a_default_approach():
-    """The measured approaches (docs/grasp_tuning.md) are the defaults: the grasp scene
-    refuses an object without one."""
+def test_every_ycb20_object_has_a_per_object_approach():
+    """The tuned per-object approaches (docs/grasp_tuning.md) cover ycb20 (a database
+    study's option); the default grasps every object by the measured policy."""
     from haptic_drake.config import GraspConfig
 
-    assert set(GraspConfig().scene.approaches) == set(OBJECT_SETS["ycb20"])
+    assert set(per_object_approaches()) == set(OBJECT_SETS["ycb20"])
+    assert GraspConfig().scene.approaches == {}

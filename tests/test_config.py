@@ -6,6 +6,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from haptic_drake.config import (
+    per_object_approaches,
     FINGER_REACH,
     PALM_RADIUS,
     GraspConfig,
@@ -26,6 +27,7 @@ def test_a_changed_config_round_trips_through_its_yaml():
     """What a database records (``dump_config``) loads back as the same config: changed
     numbers, an option turned off (``null``), an enum and one object's approach."""
     config = GraspConfig()
+    config.scene.approaches = per_object_approaches()
     config.cycle.hold_time = 0.125
     config.contacts.min_force = 0.1
     config.scene.table.object_feet = None
@@ -40,7 +42,8 @@ def test_a_changed_config_round_trips_through_its_yaml():
     assert loaded.scene.table.object_feet is None and loaded.scene.object_resolution_hint is None
     assert loaded.scene.plant.contact_model == "point"
     assert loaded.scene.approaches["025_mug"] == config.scene.approaches["025_mug"]
-    assert loaded.scene.approaches["024_bowl"] == GraspConfig().scene.approaches["024_bowl"]
+    assert loaded.scene.approaches["024_bowl"] == per_object_approaches()["024_bowl"]
+    assert loaded.scene.actions == GraspConfig().scene.actions
 
 
 def test_yaml_syntax_error_names_the_file_and_the_line(tmp_path):
@@ -88,7 +91,7 @@ def test_approach_keys_must_be_catalogued_ycb_ids(key):
 
 def test_add_grasp_scene_rejects_an_approach_for_an_unknown_object():
     config = SceneConfig()
-    config.approaches["999_cup"] = config.approaches["025_mug"]
+    config.approaches["999_cup"] = per_object_approaches()["025_mug"]
     with pytest.raises(ConfigError, match="'999_cup'"):
         add_grasp_scene(DiagramBuilder(), "mug", config)
 

@@ -13,6 +13,7 @@ import pytest
 from pydrake.multibody.plant import ApplyMultibodyPlantConfig, MultibodyPlant, MultibodyPlantConfig
 
 from haptic_drake.cli import main
+from haptic_drake.config import per_object_approaches
 from haptic_drake.config import PLANT_CHOICES, GraspConfig, load_config
 from haptic_drake.config_checks import check_fields
 from haptic_drake.errors import ConfigError
@@ -70,7 +71,9 @@ def _yaml(path: tuple[str, ...], value: str) -> str:
     return text
 
 
-GRASP_FLOATS = _float_paths(GraspConfig())
+# With the per-object approaches (empty by default) so that one approach entry is walked.
+GRASP_FLOATS = _float_paths(dataclasses.replace(GraspConfig(), scene=dataclasses.replace(
+    GraspConfig().scene, approaches=per_object_approaches())))
 RECOGNITION_FLOATS = _float_paths(RecognitionConfig())
 
 

@@ -27,6 +27,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
 import haptic_drake
+from haptic_drake.config import per_object_approaches
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import FingerContacts
 from tests.support.tiny_db import two_object_ring
@@ -117,11 +118,21 @@ def _height_sensor() -> Case:
                 {"body_poses": (poses, moved)}, at_rest=True)
 
 
+def _top_sensor() -> Case:
+    from haptic_drake.sim.pose_sensor import ObjectTopSensor
+
+    station, _, poses, moved = _plant_inputs()
+    scene = station.scene
+    return Case(functools.partial(ObjectTopSensor, scene.plant, scene.scene_graph,
+                                  scene.object_body),
+                {"body_poses": (poses, moved)}, at_rest=True)
+
+
 def _sequencer() -> Case:
     from haptic_drake.sim.grasp import GraspSequencer
 
     config = GraspConfig()
-    return Case(functools.partial(GraspSequencer, config.cycle, config.scene.approaches[BRICK]),
+    return Case(functools.partial(GraspSequencer, config.cycle, per_object_approaches()[BRICK]),
                 at_rest=True)
 
 
@@ -130,9 +141,10 @@ def _cycler() -> Case:
 
     config = GraspConfig()
     make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True),
-                             config.scene.approaches[BRICK], 0.05)
+                             per_object_approaches()[BRICK], 0.05)
     return Case(make, {"grasp_yaw": ([0.3], [1.2]), "contacts": (_contacts(0.0), _contacts(0.1)),
-                       "object_height": ([0.01], [0.02])}, run_for=3.0)
+                       "object_height": ([0.01], [0.02]), "grasp_action": ([0.0], [0.0]),
+                       "object_top": ([0.06], [0.07])}, run_for=3.0)
 
 
 def _replay_source() -> Case:
@@ -190,6 +202,7 @@ def _settle_detector() -> Case:
 CASES: dict[str, Callable[[], Case]] = {
     "BarrettHandDriver": _driver, "ContactExtractor": _extractor,
     "ObjectYawSensor": _yaw_sensor, "ObjectHeightSensor": _height_sensor,
+    "ObjectTopSensor": _top_sensor,
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
     "PPFClassifier": _classifier, "ExplorationController": _controller,

@@ -26,6 +26,8 @@ _EPILOG = """\
 examples:
   haptic-drake collect --objects paper5 --poses ring:360 --workers 2 --out data/ring360.npz
   haptic-drake collect --objects paper5 --poses heldout:100:0 --workers 2 --out data/heldout100.npz
+  haptic-drake collect --objects ycb20 --poses ring:120 --actions spread0,tripod,low --workers 2 --out ring120x3.npz
+  haptic-drake collect --objects paper5 --approach per-object ...   # each object's own approach (studies)
   haptic-drake collect ... --resume                  # finish an interrupted sweep
   haptic-drake collect ... --scheduler tcp://host:8786   # run on a Dask cluster
 
@@ -118,6 +120,18 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--scenario", type=Path, metavar="YAML",
         help="a scenario file (haptic_drake/scenario.py): its grasp physics and cycle and its "
         "object set; --config and --objects override them",
+    )
+    p.add_argument(
+        "--actions", metavar="NAME,NAME",
+        help="grasp every pose with each of these actions of the config's action set "
+        "(scene.actions), in this order (default: all of them: spread0, tripod, low); "
+        "recorded in the rows' action_index and the metadata 'actions'",
+    )
+    p.add_argument(
+        "--approach", choices=("policy", "per-object"), default=None,
+        help="policy (default): one measured approach for every object (palm above the "
+        "measured top); per-object: each object's own tuned approach, keyed by its id: "
+        "only for database studies, never for recognition (the hand must not know the object)",
     )
     p.add_argument("--dump", action="store_true",
                    help="print the effective scenario as YAML and stop")
@@ -244,6 +258,8 @@ def _run_collect(args: argparse.Namespace, config: Any = None) -> int:
             chunk_size=args.chunk_size,
             progress=not args.no_progress,
             force=args.force,
+            actions=None if not args.actions else [a.strip() for a in args.actions.split(",")],
+            approach=args.approach,
         )
     except KeyboardInterrupt:
         parts = sweep.parts_dir(args.out)

@@ -36,6 +36,8 @@ field               shape       dtype      meaning
                                            the cycle, for a settled read (``cycle.settle``);
                                            NaN where unknown. Absent: the fixed read time
                                            of ``config_yaml`` (older files, the default)
+``action_index``    (n,)        int32      optional: the action that grasped (index into
+                                           metadata ``actions``); absent: every row 0
 ==================  ==========  =========  ==============================================
 
 Metadata keys (:data:`METADATA_TYPES`): ``format``, ``format_version``, ``objects`` (same
@@ -111,6 +113,7 @@ FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
 ARRAY_FIELDS = tuple(k for k in FIELDS if k not in ("objects", "metadata"))
 """The per-row fields (everything but ``objects`` and ``metadata``)."""
 OPTIONAL_FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {"read_time": ("f", (_N,))}
+OPTIONAL_FIELDS["action_index"] = ("i", (_N,))
 """Per-row fields a file may lack (it then loads with the attribute None)."""
 
 _STR, _OPT_STR = (str,), (str, type(None))
@@ -195,6 +198,8 @@ class GraspDatabase:
     metadata: dict[str, Any]
     read_time: np.ndarray | None = None
     """Optional (see the format): None when every grasp was read at the fixed time."""
+    action_index: np.ndarray | None = None
+    """Optional: the action of each row (None: every row action 0, one action)."""
 
     def __post_init__(self) -> None:
         self.objects = tuple(str(o) for o in self.objects)
@@ -235,6 +240,8 @@ class GraspDatabase:
             read_time=None if all(o.read_time is None for o in out) else np.array(
                 [np.nan if o.read_time is None else o.read_time for o in out], dtype=float
             ).reshape(n),
+            action_index=None if "actions" not in metadata else np.array(
+                [o.pose.action_index for o in out], dtype=np.int32).reshape(n),
         )
 
     @classmethod
@@ -247,6 +254,10 @@ class GraspDatabase:
         if any(p.read_time is not None for p in parts):
             fields["read_time"] = np.concatenate([
                 np.full(len(p), np.nan) if p.read_time is None else p.read_time for p in parts])
+        if any(p.action_index is not None for p in parts):
+            fields["action_index"] = np.concatenate([
+                np.zeros(len(p), np.int32) if p.action_index is None else p.action_index
+                for p in parts]).astype(np.int32)
         order = np.lexsort((fields["pose_index"], fields["object_index"]))
         fields = {k: v[order] for k, v in fields.items()}
         fields["status"] = fields["status"].astype(_STATUS_DTYPE)
@@ -269,7 +280,20 @@ class GraspDatabase:
             float(self.object_dx[i]),
             float(self.object_dy[i]),
             float(self.object_yaw_deg[i]),
+            int(self.action_index[i]) if self.action_index is not None else 0,
         )
+
+    @property
+    def actions(self) -> list[str]:
+        """The action names in index order (metadata ``actions``; absent: one action,
+        named by the pose set)."""
+        return list(self.metadata.get("actions") or [self.pose_set_spec])
+
+    def action_of(self) -> np.ndarray:
+        """Every row's action index (zeros for a file without ``action_index``)."""
+        if self.action_index is None:
+            return np.zeros(len(self), dtype=np.int32)
+        return np.asarray(self.action_index)
 
     def outcome(self, i: int) -> GraspOutcome:
         """Row ``i`` as the GraspOutcome the grasp produced."""
@@ -311,6 +335,8 @@ class GraspDatabase:
                 self.read_time is not None
                 and not np.array_equal(self.read_time, other.read_time, equal_nan=True)):
             return False
+        if not np.array_equal(self.action_of(), other.action_of()):
+            return False
         return not metadata or self.metadata == other.metadata
 
     def model_mismatch(self, expected: dict[str, str]) -> str | None:
@@ -338,6 +364,8 @@ class GraspDatabase:
             arrays[name] = np.asarray(getattr(self, name))
         if self.read_time is not None:
             arrays["read_time"] = np.asarray(self.read_time, dtype=float)
+        if self.action_index is not None:
+            arrays["action_index"] = np.asarray(self.action_index, dtype=np.int32)
         arrays["reason"] = arrays["reason"].astype(str)
         arrays["status"] = arrays["status"].astype(str)
         try:
@@ -622,4 +650,4 @@ def _from_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]
     if bad:
         raise GraspDatabaseError(f"{path}: unknown status values {bad}; known: {GRASP_STATUSES}")
     return GraspDatabase(objects=objects, metadata=meta, **{k: arrays[k] for k in ARRAY_FIELDS},
-                         read_time=arrays.get("read_time"))
+                         read_time=arrays.get("read_time"), action_index=arrays.get("action_index"))

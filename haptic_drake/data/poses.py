@@ -19,12 +19,18 @@ every grasp database, and :func:`parse_pose_set` rebuilds the same poses from it
     and turned by a random angle (default L = 360, seed 1). Training on it as well as on
     the ring teaches the tables what a moved object feels like; its seed differs from the
     held-out set's so that no test grasp is also a training grasp.
+
+Actions: a sweep grasps every pose of a set with every action of its action set
+(:func:`with_actions`): A actions make ``A * len(set)`` grasps, pose ``k`` of the set
+with action ``a`` at pose index ``k * A + a``, so the held-out set covers every action
+at the same random yaws and placements. The spec names the set alone; the database's
+metadata ``actions`` names the actions.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -122,6 +128,17 @@ def jitter_poses(num_yaws: int = DEFAULT_RING_SIZE, seed: int = DEFAULT_JITTER_S
         for k, (dx, dy, oyaw) in enumerate(placements)
     ]
     return PoseSet("jitter", f"jitter:{num_yaws}:{seed}", poses)
+
+
+def with_actions(pose_set: PoseSet, num_actions: int) -> PoseSet:
+    """Every pose of ``pose_set`` with each of ``num_actions`` actions (pose ``k``, action
+    ``a`` at index ``k * num_actions + a``); the spec stays the set's."""
+    if num_actions < 1:
+        raise PoseSetError(f"need at least one action, got {num_actions}")
+    if num_actions == 1:
+        return pose_set
+    poses = [replace(p, action_index=a) for p in pose_set.poses for a in range(num_actions)]
+    return PoseSet(pose_set.name, pose_set.spec, poses)
 
 
 def parse_pose_set(spec: str) -> PoseSet:

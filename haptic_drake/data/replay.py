@@ -35,6 +35,8 @@ class RecordedGraspSource(LeafSystem):
     Input ports:
         grasp_yaw (1): hand yaw of the next grasp (rad, world), e.g. the
             ExplorationController's output.
+        grasp_action (1): action index of the next grasp (the database's ``actions``);
+            unconnected: action 0. Answered by the nearest row of that action.
     Output ports:
         contacts: :class:`FingerContacts` of the last grasp (palm frame), as the
             ContactExtractor gives them.
@@ -58,6 +60,12 @@ class RecordedGraspSource(LeafSystem):
             np.radians(db.yaw_deg[r] - db.object_yaw_deg[r]) for r in self._rows
         ]
         self._command = self.DeclareVectorInputPort("grasp_yaw", 1)
+        self._action = self.DeclareVectorInputPort("grasp_action", 1)
+        actions = db.action_of() if hasattr(db, "action_of") else np.zeros(len(db.yaw_deg), int)
+        self._by_action = [  # per object: action -> positions in its rows
+            {int(a): np.flatnonzero(actions[r] == a) for a in np.unique(actions[r])}
+            for r in self._rows
+        ]
         self._state = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0]))  # [row, count, yaw]
         # The default Context replays ``object_name`` (default: the first object).
         self._object = self.DeclareAbstractParameter(AbstractValue.Make(
@@ -108,7 +116,15 @@ class RecordedGraspSource(LeafSystem):
         _, count, object_yaw = context.get_discrete_state(self._state).get_value()
         k = context.get_abstract_parameter(self._object).get_value()
         wanted = self._command.Eval(context)[0] - object_yaw
-        best = int(np.argmin(np.abs(wrap_angle(self._relative[k] - wanted))))
+        action = int(round(self._action.Eval(context)[0])) if self._action.HasValue(context) else 0
+        of_action = self._by_action[k].get(action)
+        if of_action is None:
+            raise HapticDrakeError(
+                f"the test database has no grasps of {self._db.objects[k]} with action {action}")
+        if of_action.size == self._rows[k].size:  # one action: every row
+            best = int(np.argmin(np.abs(wrap_angle(self._relative[k] - wanted))))
+        else:
+            best = int(of_action[np.argmin(np.abs(wrap_angle(self._relative[k][of_action] - wanted)))])
         row = int(self._rows[k][best])
         state.set_value(
             self._state,

@@ -49,7 +49,7 @@ from haptic_drake.data.database import (
     load,
 )
 from haptic_drake.data.lock import folder_lock
-from haptic_drake.data.poses import PoseSet, parse_pose_set
+from haptic_drake.data.poses import PoseSet, parse_pose_set, with_actions
 from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError
 from haptic_drake.executors import executor_for
 from haptic_drake.failures import is_simulation_failure
@@ -64,7 +64,8 @@ MAX_REASON_CHARS = 300
 GraspFn = Callable[[str, GraspPose, "str | None"], GraspOutcome]
 """``grasp_fn(object_id, pose, config_yaml) -> GraspOutcome``; top-level, so it pickles."""
 
-RESUME_KEYS = tuple(k for k in METADATA_KEYS if k not in ("format", "package_version", "git_revision"))
+RESUME_KEYS = (*(k for k in METADATA_KEYS if k not in ("format", "package_version", "git_revision")),
+               "actions")
 """Metadata that must agree between saved chunks and a resumed sweep (the package version
 and git revision may move on: they do not change the numbers)."""
 
@@ -119,12 +120,65 @@ def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> Gra
     return runner(pose)
 
 
-def default_config_yaml(objects: Sequence[str] | None = None) -> str:
-    """YAML of the physics grasp's default config (what a sweep without a config records),
-    with the approaches of ``objects`` only (None: all)."""
+APPROACH_CHOICES = ("policy", "per-object")
+"""``policy``: the measured approach shared by every object (the default);
+``per-object``: each object's own approach keyed by its id (database studies only)."""
+
+
+def sweep_default_config(approach: str = "policy") -> Any:
+    """The database grasp's default GraspConfig: the default scene and cycle; with
+    ``approach="per-object"``, every object's own approach (``scene.approaches``)."""
     from haptic_drake.config import GraspConfig
 
-    return physics_config_yaml(GraspConfig(), objects)
+    return with_approach(GraspConfig(), approach)
+
+
+def with_approach(config: Any, approach: str) -> Any:
+    """``config`` with the approach ``approach`` (one of :data:`APPROACH_CHOICES`)."""
+    from haptic_drake.config import per_object_approaches
+
+    if approach not in APPROACH_CHOICES:
+        raise UsageError(f"unknown approach {approach!r}; use one of {', '.join(APPROACH_CHOICES)}")
+    approaches = per_object_approaches() if approach == "per-object" else {}
+    return replace(config, scene=replace(config.scene, approaches=approaches))
+
+
+def default_config_yaml(objects: Sequence[str] | None = None, approach: str = "policy") -> str:
+    """YAML of the physics grasp's default config (what a sweep without a config records),
+    with the approaches of ``objects`` only (None: all). ``approach="per-object"``: the
+    config of the databases collected with each object's own approach."""
+    return physics_config_yaml(sweep_default_config(approach), objects)
+
+
+def sweep_actions(config_yaml: str, objects: Sequence[str],
+                  actions: Sequence[str] | None) -> tuple[str, list[str]]:
+    """The physics sweep's actions: the config (YAML) with ``scene.actions`` cut down to
+    the named ones in their order (None: all), and their names (what the database's
+    ``actions`` records). Objects with their own approach have one action, ``per-object``.
+    """
+    from haptic_drake.config import GraspConfig, dump_config, load_config
+
+    config = load_config(GraspConfig, text=config_yaml)
+    own = [o for o in objects if o in config.scene.approaches]
+    if own:
+        if len(own) != len(objects):
+            raise UsageError(
+                f"objects {', '.join(own)} have their own approaches (scene.approaches) and "
+                "the others not: collect them in separate databases")
+        if actions is not None and list(actions) != ["per-object"]:
+            raise UsageError("objects with their own approaches (--approach per-object) have "
+                             "one action; drop --actions")
+        return config_yaml, ["per-object"]
+    if actions is None:
+        return config_yaml, config.scene.action_names()
+    if not actions or len(set(actions)) != len(actions):
+        raise UsageError(f"--actions needs one or more distinct action names, got {list(actions)}")
+    try:
+        chosen = [config.scene.actions[config.scene.action_index(a)] for a in actions]
+    except HapticDrakeError as e:
+        raise UsageError(str(e)) from None
+    config = replace(config, scene=replace(config.scene, actions=chosen))
+    return dump_config(config), list(actions)
 
 
 def physics_config_yaml(config: Any, objects: Sequence[str] | None) -> str:
@@ -156,6 +210,12 @@ def check_grasp_function(fn: Any) -> None:
             f"grasp function {name}{signature} cannot be called as "
             f"(object_id, pose, config_yaml) -> GraspOutcome: {e}"
         ) from None
+
+
+def _physics_config(config: str | None) -> Any:
+    from haptic_drake.config import GraspConfig, load_config
+
+    return sweep_default_config() if config is None else load_config(GraspConfig, text=config)
 
 
 def _config_to_yaml(config: Any, physics: bool, objects: Sequence[str]) -> str | None:
@@ -466,8 +526,10 @@ def collect(
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     progress: bool = True,
     force: bool = False,
+    actions: Sequence[str] | None = None,
+    approach: str | None = None,
 ) -> GraspDatabase:
-    """Run every grasp of ``objects`` x ``poses`` and write the database to ``out``.
+    """Run every grasp of ``objects`` x ``poses`` x actions and write the database to ``out``.
 
     ``objects``: object and set names (``paper5``, ``ycb20``; see :func:`resolve_objects`);
     ``poses``: a spec or a PoseSet. Work goes to ``executor`` if given (any ``concurrent.futures.Executor``, e.g.
@@ -479,6 +541,14 @@ def collect(
     after an interruption, ``resume=True`` redoes only the missing grasps. An existing
     ``out`` is replaced only with ``force=True``; one sweep at a time may write ``out``
     (its parts folder is locked: see :mod:`haptic_drake.data.lock`).
+
+    ``actions``: names of the config's actions (``scene.actions``) to grasp with at every
+    pose, in that order (None: all; the physics' default has three); each pose is grasped
+    with each action (pose index ``k * A + a`` for pose k of the set and action a of A),
+    recorded in the rows' ``action_index`` and the metadata ``actions``. For a custom
+    ``grasp_fn``, the names are recorded as they are (None: one action, no field).
+    ``approach``: ``policy`` (the measured approach, the default) or ``per-object``
+    (every object's own approach, for database studies); None: the config's.
 
     Bad input raises a :class:`~haptic_drake.errors.HapticDrakeError` (among them
     :class:`ResumeError`, :class:`~haptic_drake.data.lock.FolderLockedError`) before any
@@ -497,7 +567,18 @@ def collect(
     pose_set = poses if isinstance(poses, PoseSet) else parse_pose_set(poses)
     fn: GraspFn = grasp_fn if grasp_fn is not None else drake_grasp
     check_grasp_function(fn)
-    config_yaml = _config_to_yaml(config, physics=grasp_fn is None, objects=object_ids)
+    physics = grasp_fn is None
+    if approach is not None:
+        if not physics:
+            raise UsageError("approach is for the physics grasp, not a custom grasp function")
+        config = with_approach(config if config is not None and not isinstance(config, str)
+                               else _physics_config(config), approach)
+    config_yaml = _config_to_yaml(config, physics=physics, objects=object_ids)
+    action_names = None if actions is None else [str(a) for a in actions]
+    if physics:
+        config_yaml, action_names = sweep_actions(config_yaml, object_ids, action_names)
+    elif action_names is not None and (not action_names or len(set(action_names)) != len(action_names)):
+        raise UsageError(f"actions must be one or more distinct names, got {action_names}")
     out = check_output_file(out)
     meta = {
         "format": FORMAT_NAME,
@@ -507,6 +588,9 @@ def collect(
         **provenance.provenance(config_yaml, fn),
         **catalog_record(object_ids),  # a user catalogue's entries
     }
+    if action_names is not None:
+        meta["actions"] = action_names
+        pose_set = with_actions(pose_set, len(action_names))
     parts = parts_dir(out)
 
     if resume and out.is_file() and not parts.exists():

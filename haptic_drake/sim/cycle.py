@@ -41,7 +41,7 @@ from haptic_drake.config import FINGER_REACH, ApproachConfig, GraspCycleConfig
 from haptic_drake.config_checks import check_fields
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.errors import ConfigError
-from haptic_drake.sim.grasp import cycle_setpoints, grip_setpoint, smoothstep
+from haptic_drake.sim.grasp import ActionPlan, cycle_setpoints, grip_setpoint, smoothstep
 from haptic_drake.sim.hand import GRIP_SIZE
 
 
@@ -101,11 +101,17 @@ def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> f
     straight fingers (FINGER_REACH in front of the palm surface) then clear the object
     (its top for a top approach, its widest half-width for a side one) by ``clearance``."""
     if approach.direction == "top":
-        fingertip = approach.height + approach.standoff - FINGER_REACH
-        return max(0.0, info.height + clearance - fingertip)
+        return top_turn_lift(approach.height, approach.standoff, info.height, clearance)
     half_diagonal = 0.5 * math.hypot(info.size[0], info.size[1])
     fingertip = approach.reach + approach.standoff - FINGER_REACH
     return max(0.0, half_diagonal + clearance - fingertip)
+
+
+def top_turn_lift(palm_height: float, standoff: float, top: float, clearance: float) -> float:
+    """:func:`turn_lift` of a top approach ending with the palm surface at ``palm_height``
+    over an object whose (measured) top is at ``top`` (m)."""
+    fingertip = palm_height + standoff - FINGER_REACH
+    return max(0.0, top + clearance - fingertip)
 
 
 @dataclass(frozen=True)
@@ -150,6 +156,7 @@ class LoopTiming:
 
 def place_setpoints(
     s: float, timing: LoopTiming, approach: ApproachConfig, yaw: float, depth: float,
+    offset: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The place phase, ``s`` s after the read: still closed, the hand goes ``depth``
     (m) further along the approach (down, for a top approach) so the object it lifted
@@ -160,39 +167,49 @@ def place_setpoints(
     if s < loop.place_lower_time:
         closed = grip_setpoint(cycle.close_start, cycle, approach)
         k, dk = smoothstep(s / loop.place_lower_time)
-        return closed, np.array([yaw, standoff + depth * k, 0.0,
+        return closed, np.array([yaw, offset + standoff + depth * k, 0.0,
                                  depth * dk / loop.place_lower_time])
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     s -= loop.place_lower_time
     if s < loop.place_open_time:
-        return open_grip, np.array([yaw, standoff + depth, 0.0, 0.0])
+        return open_grip, np.array([yaw, offset + standoff + depth, 0.0, 0.0])
     k, dk = smoothstep((s - loop.place_open_time) / cycle.retreat_time)
     reach = standoff + depth
-    return open_grip, np.array([yaw, reach * (1.0 - k), 0.0, -reach * dk / cycle.retreat_time])
+    return open_grip, np.array([yaw, offset + reach * (1.0 - k), 0.0,
+                                -reach * dk / cycle.retreat_time])
 
 
 def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
     yaw_from: float, yaw_to: float, place_depth: float = 0.0,
+    offset: float = 0.0, slide_from: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
     the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
-    (``place_depth``: how far the place phase lowers the object, m)."""
+    (``place_depth``: how far the place phase lowers the object, m). ``offset``: the
+    cycle's wrist offset (the measured height, m along the approach); ``slide_from``:
+    where the wrist was at the latch (default: lifted above this cycle's start, ``offset
+    - lift``), from where it moves there while turning."""
     loop, cycle = timing.loop, timing.cycle
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
+    lifted = offset - lift
     if timing.grasp_start <= u < timing.rise_start:
         if loop.place and u >= timing.read:
-            return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth)
-        return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to)
+            return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset)
+        return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
         yaw = yaw_from + (yaw_to - yaw_from) * s
-        return open_grip, np.array([yaw, -lift, (yaw_to - yaw_from) * ds / loop.turn_time, 0.0])
+        start = lifted if slide_from is None else slide_from
+        return open_grip, np.array([yaw, start + (lifted - start) * s,
+                                    (yaw_to - yaw_from) * ds / loop.turn_time,
+                                    (lifted - start) * ds / loop.turn_time])
     if u < timing.grasp_start:  # descending to the grasp cycle's start
         s, ds = smoothstep((u - loop.turn_time) / loop.descend_time)
-        return open_grip, np.array([yaw_to, -lift * (1.0 - s), 0.0, lift * ds / loop.descend_time])
+        return open_grip, np.array([yaw_to, offset - lift * (1.0 - s), 0.0,
+                                    lift * ds / loop.descend_time])
     s, ds = smoothstep((u - timing.rise_start) / loop.rise_time)  # rising, then lifted
-    return open_grip, np.array([yaw_to, -lift * s, 0.0, -lift * ds / loop.rise_time])
+    return open_grip, np.array([yaw_to, offset - lift * s, 0.0, -lift * ds / loop.rise_time])
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -206,6 +223,11 @@ class GraspCycler(LeafSystem):
     Input ports:
         grasp_yaw (1): hand yaw for the next cycle (rad, world), e.g. the
             ExplorationController's; latched once per cycle.
+        grasp_action (1): the action index of the next cycle (``scene.actions``), latched
+            with the yaw (unconnected: action 0).
+        object_top (1): the measured top of the object (m, an ObjectTopSensor's), read at
+            each latch: the cycle's approach height and turn lift (unconnected: the
+            ``lift`` parameter, no height offset).
         contacts: :class:`FingerContacts` from the ContactExtractor; read once per cycle,
             at the read.
     Output ports:
@@ -214,21 +236,25 @@ class GraspCycler(LeafSystem):
         read_contacts: the contacts latched at the last read (palm frame), for the
             classifier's ``contacts``.
         grasp_count (1): grasps read so far, for the classifier's ``grasp_count``.
-    State: discrete [latch time, yaw from, yaw to] and [grasps read]; abstract: the
-        contacts of the last read.
+        grasp_action (1): the action index of the current cycle (latched).
+    State: discrete [latch time, yaw from, yaw to, wrist slide at the latch, wrist
+        offset, lift, action] and [grasps read]; abstract: the contacts of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
         counts the grasp. Both also forced.
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
-        and the plant's time step (s), whose grid every loop time must lie on.
+        the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
+        actions (default: the approach alone) and ``start_offset`` the wrist offset of
+        the start state (m).
 
-    The run starts with the hand lifted at yaw 0 (``wrist_approach = -lift``): the state
-    before the first latch holds it there.
+    The run starts with the hand lifted at yaw 0 (``wrist_approach = start_offset -
+    lift``): the state before the first latch holds it there.
     """
 
     def __init__(self, cycle: GraspCycleConfig, loop: LoopCycleConfig,
-                 approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0):
+                 approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0,
+                 plan: ActionPlan | None = None, start_offset: float = 0.0):
         super().__init__()
         cycle.validate()
         if cycle.settle is not None:
@@ -237,12 +263,17 @@ class GraspCycler(LeafSystem):
         loop.validate(time_step)
         self._timing = LoopTiming(loop, cycle)
         self._approach, self._lift = approach, float(lift)
+        self.plan = plan or ActionPlan(approach)
         self._yaw_in = self.DeclareVectorInputPort("grasp_yaw", 1)
+        self._action_in = self.DeclareVectorInputPort("grasp_action", 1)
+        self._top_in = self.DeclareVectorInputPort("object_top", 1)
         self._contacts_in = self.DeclareAbstractInputPort(
             "contacts", AbstractValue.Make(FingerContacts())
         )
         # Before the first latch: a cycle that ended long ago (hand lifted, yaw 0).
-        self._cycle = self.DeclareDiscreteState(np.array([-1e6, 0.0, 0.0]))
+        start = self.start_offset = float(start_offset)
+        self._cycle = self.DeclareDiscreteState(
+            np.array([-1e6, 0.0, 0.0, start - self._lift, start, self._lift, 0.0]))
         self._count = self.DeclareDiscreteState(np.zeros(1))
         self._read = self.DeclareAbstractState(AbstractValue.Make(FingerContacts()))
         # The place phase: how high the object is held (a sensor's), latched at the read.
@@ -256,6 +287,10 @@ class GraspCycler(LeafSystem):
         )
         self.DeclareStateOutputPort("read_contacts", self._read)
         self.DeclareStateOutputPort("grasp_count", self._count)
+        self.DeclareVectorOutputPort(
+            "grasp_action", 1,
+            lambda c, o: o.SetAtIndex(0, c.get_discrete_state(self._cycle).get_value()[6]),
+            prerequisites_of_calc={self.discrete_state_ticket(self._cycle)})
         t = self._timing
         self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch, self._latch)
         self.DeclarePeriodicUnrestrictedUpdateEvent(t.period, t.first_latch + t.read, self._read_out)
@@ -283,11 +318,27 @@ class GraspCycler(LeafSystem):
         """The latched hand yaw of the current cycle (rad, in [0, 2 pi))."""
         return float(context.get_discrete_state(self._cycle).get_value()[2] % (2.0 * math.pi))
 
+    def action(self, context: Context) -> int:
+        """The latched action index of the current cycle."""
+        return int(context.get_discrete_state(self._cycle).get_value()[6])
+
     def _latch(self, context: Context, state: DiscreteValues) -> None:
-        _, _, yaw_now = context.get_discrete_state(self._cycle).get_value()
+        _, _, yaw_now, _, offset, lift, _ = context.get_discrete_state(self._cycle).get_value()
         target = float(self._yaw_in.Eval(context)[0])
         yaw_to = yaw_now + wrap_to_pi(target - yaw_now)
-        state.set_value(self._cycle, np.array([context.get_time(), yaw_now, yaw_to]))
+        plan = self.plan
+        k = plan.index(self._action_in.Eval(context)[0]) if self._action_in.HasValue(context) else 0
+        slide_now = offset - lift  # lifted, where the last cycle left the wrist
+        new_offset, new_lift = 0.0, self._lift
+        if self._top_in.HasValue(context):  # the height and the lift from the measured top
+            top = float(self._top_in.Eval(context)[0])
+            new_offset = plan.offset(k, top)
+            approach = plan.approaches[k]
+            if approach.direction == "top":
+                new_lift = top_turn_lift(approach.height - new_offset, approach.standoff, top,
+                                         self._timing.loop.clearance)
+        state.set_value(self._cycle, np.array(
+            [context.get_time(), yaw_now, yaw_to, slide_now, new_offset, new_lift, k]))
 
     def _read_out(self, context: Context, state: State) -> None:
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
@@ -308,9 +359,11 @@ class GraspCycler(LeafSystem):
         state.set_value(self._place, np.array([depth]))
 
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        latch, yaw_from, yaw_to = context.get_discrete_state(self._cycle).get_value()
-        return loop_setpoints(context.get_time() - latch, self._timing, self._approach,
-                              self._lift, yaw_from, yaw_to, self.place_depth(context))
+        latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
+            context.get_discrete_state(self._cycle).get_value())
+        return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
+                              lift, yaw_from, yaw_to, self.place_depth(context),
+                              offset, slide_from)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])

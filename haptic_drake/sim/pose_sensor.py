@@ -144,4 +144,7 @@ class ObjectTopSensor(_ObjectPoseReading):
     """
 
     def __init__(self, plant, scene_graph, object_body: Body):
-        super().__init__(object_body, "object_top", object_top_function(plant, scene_graph, object_body))
+        top_at = object_top_function(plant, scene_graph, object_body)
+        super().__init__(object_body, "object_top", top_at)
+        self.top_at = top_at
+        """``top_at(X_WO)``: what the sensor reads with the object at X_WO."""

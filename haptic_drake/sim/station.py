@@ -8,9 +8,14 @@ the plant and scene graph (hand on the wrist, table, object), the
 :class:`~haptic_drake.sim.pose_sensor.ObjectYawSensor`, and exports dotted port names:
 
     input  wrist.yaw_command (1)  hand yaw of the next grasp (rad, world), latched per cycle
+    input  hand.action_command (1) action index of the next grasp (``scene.actions``),
+                                  latched with the yaw (unconnected: action 0)
     output contacts               FingerContacts latched at each read (palm frame)
     output grasp_count (1)        grasps read so far
     output object_yaw (1)         the object's yaw, as a pose sensor on the table gives it
+    output object_top (1)         the object's highest point (m), as a depth camera gives it:
+                                  each grasp's approach height and turn lift
+    output hand.action (1)        the action index of the current grasp (latched)
     output hand.state             the hand's joint positions and velocities (its encoders)
     output wrist.state            the wrist's yaw and approach and their rates
 
@@ -39,10 +44,11 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
 from haptic_drake.config import GraspConfig
 from haptic_drake.sim.contacts import ContactExtractor
-from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, turn_lift
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, top_turn_lift, turn_lift
+from haptic_drake.sim.grasp import ActionPlan
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.placement import place_object, placement, validate_between
-from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectYawSensor
+from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectTopSensor, ObjectYawSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 
 CLASSIFY_DELAY = 1.0 / 64.0
@@ -50,10 +56,11 @@ CLASSIFY_DELAY = 1.0 / 64.0
 step grid)."""
 STATION_SYSTEM_NAMES = (
     "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
-    "object_yaw_sensor", "object_height_sensor",
+    "object_yaw_sensor", "object_height_sensor", "object_top_sensor",
 )
-STATION_INPUTS = ("wrist.yaw_command",)
-STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state")
+STATION_INPUTS = ("wrist.yaw_command", "hand.action_command")
+STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state",
+                   "object_top", "hand.action")
 
 
 @dataclass(frozen=True)
@@ -87,18 +94,28 @@ class GraspStation(Diagram):
         builder = DiagramBuilder()
         scene = add_grasp_scene(builder, object_name, config.scene)
         plant = scene.plant
-        lift = turn_lift(scene.approach, scene.object_info, loop.clearance)
+        top = ObjectTopSensor(plant, scene.scene_graph, scene.object_body)
+        plan = ActionPlan.of(scene, config)
+        # The start state: lifted clear of the object's top at its nominal pose, as the
+        # sensor reads it (every latch then reads it again).
+        top0 = top.top_at(object_pose())
+        start_offset = plan.offset(0, top0)
+        lift = (top_turn_lift(scene.approach.height - start_offset, scene.approach.standoff,
+                              top0, loop.clearance)
+                if scene.approach.direction == "top"
+                else turn_lift(scene.approach, scene.object_info, loop.clearance))
         spread = math.radians(scene.approach.spread_deg)
         # The start state, in the model: yaw 0, lifted clear, fingers spread, object nominal.
         scene.yaw_joint.set_default_angle(0.0)
-        scene.approach_joint.set_default_translation(-lift)
+        scene.approach_joint.set_default_translation(start_offset - lift)
         for finger in ("F1", "F2"):
             plant.GetJointByName(f"{finger}_spread_joint", scene.hand).set_default_angle(spread)
         plant.SetDefaultFloatingBaseBodyPose(scene.object_body, object_pose())
         driver = builder.AddNamedSystem("hand_driver", BarrettHandDriver(
             plant, scene.hand, config.scene.hand, initial_motor=np.array([0.0, 0.0, 0.0, spread])))
         cycler = builder.AddNamedSystem(
-            "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step())
+            "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step(),
+                                        plan, start_offset)
         )
         extractor = builder.AddNamedSystem(
             "contact_extractor",
@@ -107,6 +124,7 @@ class GraspStation(Diagram):
         sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
         height = builder.AddNamedSystem("object_height_sensor",
                                         ObjectHeightSensor(scene.object_body))
+        builder.AddNamedSystem("object_top_sensor", top)
         connect = builder.Connect
         connect(cycler.GetOutputPort("grip"), driver.GetInputPort("grip"))
         connect(plant.get_state_output_port(scene.hand), driver.GetInputPort("hand_state"))
@@ -119,12 +137,17 @@ class GraspStation(Diagram):
         connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
         connect(plant.get_body_poses_output_port(), height.GetInputPort("body_poses"))
         connect(height.GetOutputPort("object_height"), cycler.GetInputPort("object_height"))
+        connect(plant.get_body_poses_output_port(), top.GetInputPort("body_poses"))
+        connect(top.GetOutputPort("object_top"), cycler.GetInputPort("object_top"))
         builder.ExportInput(cycler.GetInputPort("grasp_yaw"), "wrist.yaw_command")
+        builder.ExportInput(cycler.GetInputPort("grasp_action"), "hand.action_command")
         builder.ExportOutput(cycler.GetOutputPort("read_contacts"), "contacts")
         builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")
         builder.ExportOutput(sensor.GetOutputPort("object_yaw"), "object_yaw")
         builder.ExportOutput(plant.get_state_output_port(scene.hand), "hand.state")
         builder.ExportOutput(plant.get_state_output_port(scene.wrist), "wrist.state")
+        builder.ExportOutput(top.GetOutputPort("object_top"), "object_top")
+        builder.ExportOutput(cycler.GetOutputPort("grasp_action"), "hand.action")
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
@@ -133,6 +156,7 @@ class GraspStation(Diagram):
         self.scene: GraspScene = scene
         self.config, self.loop = config, loop
         self.driver, self.cycler, self.extractor, self.yaw_sensor = driver, cycler, extractor, sensor
+        self.top_sensor = top
         t = cycler.timing
         self.schedule = GraspSchedule(t.period, t.first_latch - loop.choose_lead,
                                       t.first_latch + t.read + CLASSIFY_DELAY)
@@ -165,6 +189,7 @@ class ReplayStation(Diagram):
         source = builder.AddNamedSystem(
             "grasp_source", RecordedGraspSource(db, period, period / 4, object_name))
         builder.ExportInput(source.GetInputPort("grasp_yaw"), "wrist.yaw_command")
+        builder.ExportInput(source.GetInputPort("grasp_action"), "hand.action_command")
         for port in ("contacts", "grasp_count", "object_yaw", "row"):
             builder.ExportOutput(source.GetOutputPort(port), port)
         builder.BuildInto(self)

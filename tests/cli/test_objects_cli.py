@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake import catalog
 from haptic_drake.cli import main
 from haptic_drake.data import load
@@ -117,7 +118,7 @@ def test_tune_skips_an_approach_that_misses_and_writes_the_one_that_grasps(tmp_p
     catalog.forget_catalogs()
     from haptic_drake.config import GraspConfig
 
-    assert GraspConfig().scene.approaches["my_brick"].height == pytest.approx(0.125)
+    assert per_object_approaches()["my_brick"].height == pytest.approx(0.125)
 
 
 def test_check_finds_an_object_that_does_not_stand(tmp_path, capsys):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import build_physics_loop_diagram
 from haptic_drake.errors import ConfigError
@@ -13,7 +14,7 @@ from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
 from tests.support.tiny_db import ring_database
 
 CONFIG = GraspConfig()
-APPROACH = CONFIG.scene.approaches["061_foam_brick"]
+APPROACH = per_object_approaches()["061_foam_brick"]
 FINE = 1.0 / 1024.0
 LOOP = LoopCycleConfig(turn_time=97 * FINE)  # on the 1/1024 s grid, off the 1/512 s one
 

@@ -7,6 +7,7 @@ import functools
 import numpy as np
 import pytest
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.catalog import object_set, resolve_object
 from haptic_drake.config import GraspConfig, load_config
 from haptic_drake.contact_types import GraspOutcome, GraspPose
@@ -128,7 +129,7 @@ def test_moved_object_is_still_grasped_and_its_pose_recorded():
 
 def test_cycle_schedule_opens_closes_and_retreats():
     cycle = GraspConfig().cycle
-    approach = GraspConfig().scene.approaches["025_mug"]
+    approach = per_object_approaches()["025_mug"]
     grip0, wrist0 = cycle_setpoints(0.0, cycle, approach, 0.3)
     grip1, wrist1 = cycle_setpoints(cycle.read_time - 1e-3, cycle, approach, 0.3)
     grip2, wrist2 = cycle_setpoints(cycle.duration, cycle, approach, 0.3)
@@ -176,6 +177,7 @@ def test_unknown_approach_direction_is_one_clear_error():
     with pytest.raises(ConfigError, match="025_mug.direction: unknown approach direction 'below'"):
         load_config(GraspConfig, text="scene: {approaches: {025_mug: {direction: below}}}")
     config = GraspConfig()
+    config.scene.approaches = per_object_approaches()
     config.scene.approaches["025_mug"].direction = "below"
     with pytest.raises(ConfigError, match="approach direction 'below'"):
         GraspRunner("mug", config)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.cli import main
 from haptic_drake.config import DEFAULT_TIME_STEP, GraspConfig
 from haptic_drake.contact_types import FingerContacts
@@ -45,7 +46,7 @@ RING = DATA / "grasps_ring360.npz"
 BRICK = "061_foam_brick"
 SURE = 1.0 - 1e-12  # a threshold no belief passes: the run takes its whole budget
 CONFIG = GraspConfig()
-APPROACH = CONFIG.scene.approaches[BRICK]
+APPROACH = per_object_approaches()[BRICK]
 TIMING = LoopTiming(LoopCycleConfig(), CONFIG.cycle)
 
 

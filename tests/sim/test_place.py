@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import FingerContacts
 from haptic_drake.errors import ConfigError
@@ -18,7 +19,7 @@ from haptic_drake.sim.grasp import cycle_setpoints
 
 CONFIG = GraspConfig()
 CYCLE = CONFIG.cycle
-APPROACH = CONFIG.scene.approaches["061_foam_brick"]
+APPROACH = per_object_approaches()["061_foam_brick"]
 PLACE = LoopCycleConfig(place=True)
 TIMING = LoopTiming(PLACE, CYCLE)
 PLAIN = LoopTiming(LoopCycleConfig(), CYCLE)

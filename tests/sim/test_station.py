@@ -56,7 +56,9 @@ def test_the_default_context_is_the_start_of_a_run():
     plant_context = scene.plant.GetMyContextFromRoot(context)
     spread = math.radians(scene.approach.spread_deg)
     assert scene.yaw_joint.get_angle(plant_context) == 0.0
-    assert scene.approach_joint.get_translation(plant_context) == -s.cycler.lift < 0.0
+    # Lifted clear above the start of the first grasp (the measured top's offset).
+    assert scene.approach_joint.get_translation(plant_context) == (
+        s.cycler.start_offset - s.cycler.lift) < s.cycler.start_offset
     for finger in ("F1", "F2"):
         joint = scene.plant.GetJointByName(f"{finger}_spread_joint", scene.hand)
         assert joint.get_angle(plant_context) == spread
