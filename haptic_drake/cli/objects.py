@@ -340,9 +340,15 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
         if outcome.status != "ok":
             missing.append(yaw)
     rate = (yaws - len(missing)) / yaws
-    approach = config.scene.approaches[object_id]
+    approach = runner.parts.scene.approach
+    height = approach.height
+    if runner.parts.scene.measured:  # the policy's first action over the measured top
+        from haptic_drake.sim.scene import object_pose
+
+        top = runner.parts.top_sensor.top_at(object_pose())
+        height = config.scene.policy.palm_height(config.scene.actions[0], top)
     return {"rate": rate, "yaws": yaws, "yaws_missing_a_finger": missing,
-            "approach": {"direction": approach.direction, "height": approach.height,
+            "approach": {"direction": approach.direction, "height": height,
                          "spread_deg": approach.spread_deg, "palm_offset": approach.palm_offset}}
 
 

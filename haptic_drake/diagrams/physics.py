@@ -90,10 +90,16 @@ def build_physics_loop_diagram(
     loop.validate(config.scene.plant.time_step)
     if resolve_object(object_name).ycb_id not in recognizer.objects:
         raise HapticDrakeError(f"the training lacks {resolve_object(object_name).ycb_id}")
+    if resolve_object(object_name).ycb_id in config.scene.approaches:  # the hand knows the object
+        raise ConfigError("scene.approaches (per-object approaches) are for database studies; "
+                          "recognition grasps every object by the measured policy: leave it empty")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
     classifier = add_classifier(builder, station, recognizer, threshold)
     controller = add_controller(builder, station, classifier, strategy, predictions, yaws)
+    if controller.HasOutputPort("grasp_action"):  # the action chosen with the yaw
+        builder.Connect(controller.GetOutputPort("grasp_action"),
+                        station.GetInputPort("hand.action_command"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")

@@ -13,7 +13,14 @@ from haptic_drake.catalog import object_set
 from haptic_drake.cli import main
 from haptic_drake.data import drake_grasp, load
 from haptic_drake.data.poses import parse_pose_set
-from haptic_drake.data.sweep import default_config_yaml
+from haptic_drake.config import GraspConfig, dump_config, load_config
+from haptic_drake.data.sweep import physics_config_yaml, with_approach
+
+
+def per_object_config_yaml(objects) -> str:
+    """The config of the databases collected with the per-object approaches (the fixed
+    read of the default cycle)."""
+    return physics_config_yaml(with_approach(GraspConfig(), "per-object"), objects)
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 # name: (pose set, grasps per object, object set)
@@ -31,10 +38,14 @@ def committed(request):
     path = DATA / name
     if not path.exists():
         pytest.fail(f"{path} is missing; regenerate it (see docs/database.md)")
-    # check=True: the model files must be the installed ones; the config the default one
-    # (with the approaches of the database's own objects, as a sweep records it).
-    objects = load(path, check=False).objects
-    return name, load(path, expect_config_yaml=default_config_yaml(objects))
+    # check=True: the model files must be the installed ones. The config: the default one
+    # with each object's own approach (collected before the measured policy; with the
+    # approaches of the database's own objects, as a sweep records it), read under
+    # today's schema (fields added since, such as the actions, at their defaults).
+    db = load(path)
+    recorded = dump_config(load_config(GraspConfig, text=db.metadata["config_yaml"]))
+    assert recorded == per_object_config_yaml(db.objects), name
+    return name, db
 
 
 def test_committed_database_is_complete_and_good(committed):
