@@ -33,6 +33,7 @@ CANDIDATES = {  # name: (spread_deg, above_top m)
     "spread30": (30.0, 0.045),
     "tripod": (60.0, 0.045),
     "low": (0.0, 0.025),
+    "low30": (30.0, 0.025),
 }
 SETTLED = ("spread0", "tripod")
 
