@@ -201,8 +201,8 @@ class GraspAction:
     policy's ``floor_height``. Its index in ``scene.actions`` is what flows through the
     diagram (``grasp_action``) and the database (``action_index``)."""
 
-    name: str = "spread30"
-    spread_deg: float = 30.0
+    name: str = "spread0"
+    spread_deg: float = 0.0
     """F1/F2 spread (0: F1, F2 opposite F3; 60: a tripod)."""
     above_top: float = 0.045
     """Palm surface above the measured top at the end of the approach (m)."""
@@ -222,16 +222,16 @@ class GraspAction:
 
 def default_actions() -> List[GraspAction]:
     """The action set shared by every object, chosen by measurement over ycb20 at 8 yaws
-    (benchmarks/README.md, "One approach policy"): ``spread30`` (F1/F2 at 30 deg, palm
-    45 mm above the top: three fingers on 160 of 160 grasps; spread 0 had two fingers on
-    the potted meat can and the sugar box at diagonal yaws, 154 of 160), ``tripod``
-    (60 deg: 139 of 160, it closes past the golf ball and the racquetball) and ``low``
-    (30 deg, 25 mm above the top: 160 of 160; the same as ``spread30`` on objects whose
-    top is below the floor minus 25 mm, i.e. 95 mm)."""
+    (benchmarks/README.md, "One approach policy"), three spreads with the palm 45 mm above
+    the measured top: ``spread0`` (F1, F2 opposite F3: three fingers on 154 of 160
+    grasps, two on the potted meat can and the sugar box at diagonal yaws; converged on
+    the tuna can), ``spread30`` (160 of 160) and ``tripod`` (60 deg: 139 of 160, it closes
+    past the golf ball and the racquetball). A lower grasp (``above_top`` 25 mm) differs
+    only on objects taller than 95 mm; add it in ``scene.actions`` where wanted."""
     return [
+        GraspAction("spread0", 0.0, 0.045),
         GraspAction("spread30", 30.0, 0.045),
         GraspAction("tripod", 60.0, 0.045),
-        GraspAction("low", 30.0, 0.025),
     ]
 
 

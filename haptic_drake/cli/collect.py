@@ -26,7 +26,7 @@ _EPILOG = """\
 examples:
   haptic-drake collect --objects paper5 --poses ring:360 --workers 2 --out data/ring360.npz
   haptic-drake collect --objects paper5 --poses heldout:100:0 --workers 2 --out data/heldout100.npz
-  haptic-drake collect --objects ycb20 --poses ring:120 --actions spread30,tripod,low --workers 2 --out ring120x3.npz
+  haptic-drake collect --objects ycb20 --poses ring:120 --actions spread0,spread30,tripod --workers 2 --out ring120x3.npz
   haptic-drake collect --objects paper5 --approach per-object ...   # each object's own approach (studies)
   haptic-drake collect ... --resume                  # finish an interrupted sweep
   haptic-drake collect ... --scheduler tcp://host:8786   # run on a Dask cluster
@@ -124,7 +124,7 @@ def add_collect_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--actions", metavar="NAME,NAME",
         help="grasp every pose with each of these actions of the config's action set "
-        "(scene.actions), in this order (default: all of them: spread30, tripod, low); "
+        "(scene.actions), in this order (default: all of them: spread0, spread30, tripod); "
         "recorded in the rows' action_index and the metadata 'actions'",
     )
     p.add_argument(

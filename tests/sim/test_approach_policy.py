@@ -101,8 +101,9 @@ def test_the_height_rule_uses_only_the_measured_top():
     # The offset from the floor (where the palm is welded) along the downward approach.
     assert approach_offset(policy, spread0, 0.14) == pytest.approx(0.12 - 0.185)
     plan = ActionPlan(policy.approach(spread0), policy, default_actions())
-    assert [a.spread_deg for a in plan.approaches] == [30.0, 60.0, 30.0]
-    assert plan.offset(2, 0.14) > plan.offset(0, 0.14)  # 'low' grasps lower
+    assert [a.spread_deg for a in plan.approaches] == [0.0, 30.0, 60.0]
+    low = ActionPlan(policy.approach(spread0), policy, [spread0, GraspAction("low", 0.0, 0.025)])
+    assert low.offset(1, 0.14) > low.offset(0, 0.14)  # 'low' grasps lower
     with pytest.raises(ConfigError, match="action index 3 out of range"):
         plan.index(3)
 
@@ -110,7 +111,7 @@ def test_the_height_rule_uses_only_the_measured_top():
 def test_the_default_grasps_every_object_by_the_policy_and_per_object_is_explicit():
     config = GraspConfig()
     assert config.scene.approaches == {}
-    assert config.scene.action_names() == ["spread30", "tripod", "low"]
+    assert config.scene.action_names() == ["spread0", "spread30", "tripod"]
     assert set(per_object_approaches()) >= {"025_mug", "036_wood_block"}
     with pytest.raises(ConfigError, match="action names must be distinct"):
         load_config(GraspConfig, text="scene: {actions: [{name: a}, {name: a}]}")
@@ -145,8 +146,8 @@ def test_a_sweep_records_the_action_of_every_row_and_the_action_names(tmp_path):
 def test_the_physics_sweep_chooses_actions_from_the_config(tmp_path):
     from haptic_drake.data.sweep import sweep_actions
 
-    text, names = sweep_actions(default_config_yaml(["025_mug"]), ["025_mug"], ["low", "spread30"])
-    assert names == ["low", "spread30"]
+    text, names = sweep_actions(default_config_yaml(["025_mug"]), ["025_mug"], ["tripod", "spread0"])
+    assert names == ["tripod", "spread0"]
     assert [a.name for a in load_config(GraspConfig, text=text).scene.actions] == names
     with pytest.raises(UsageError, match="unknown action 'side'"):
         sweep_actions(default_config_yaml(["025_mug"]), ["025_mug"], ["side"])
@@ -184,6 +185,6 @@ def test_collect_with_the_new_defaults_end_to_end(tmp_path, capsys):
     assert main(["collect", "--objects", "golf_ball", "--poses", "ring:1", "--out", str(out),
                  "--no-progress"]) == 0
     db = load(out, expect_config_yaml=default_config_yaml(["058_golf_ball"]))
-    assert db.actions == ["spread30", "tripod", "low"]
+    assert db.actions == ["spread0", "spread30", "tripod"]
     assert list(db.action_index) == [0, 1, 2]
-    assert int(db.valid[0].sum()) == 3  # spread 30 over the measured top: three fingers
+    assert int(db.valid[0].sum()) == 3  # spread 0 over the measured top: three fingers

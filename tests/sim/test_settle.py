@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
+from haptic_drake.config import per_object_approaches
 from haptic_drake.config import GraspConfig, SettleConfig, load_config
 from haptic_drake.contact_types import FingerContacts, GraspPose
 from haptic_drake.data import GraspDatabase, load
@@ -63,9 +64,15 @@ def test_the_default_stays_the_fixed_read_and_its_config_text():
 
 @pytest.fixture(scope="module")
 def mug_reads():
+    # The mug's own approach, on which the settled read was measured (benchmarks/README.md,
+    # "Settle, then read"); with the measured policy (1 mm higher) it does not settle
+    # before the fixed read at yaw 0 ("One approach policy").
+    fixed = GraspConfig()
+    fixed.scene.approaches = per_object_approaches()
     settled = GraspConfig()
+    settled.scene.approaches = per_object_approaches()
     settled.cycle.settle = SettleConfig()
-    fixed_runner, settled_runner = GraspRunner("mug"), GraspRunner("mug", settled)
+    fixed_runner, settled_runner = GraspRunner("mug", fixed), GraspRunner("mug", settled)
     pose = GraspPose(yaw_deg=0.0)
     return (fixed_runner.run(pose, full_cycle=False), settled_runner.run(pose, full_cycle=False),
             settled_runner)
