@@ -33,6 +33,7 @@ SLOW_MODULES = (
 SLOW_TESTS = (
     "tests/sim/test_approach_policy.py::test_collect_with_the_new_defaults_end_to_end",
     "tests/sim/test_approach_policy.py::test_the_top_sensor_reads_a_mesh_objects_hull",
+    "tests/sim/test_approach_policy.py::test_the_closed_loops_first_grasp_is_the_database_grasp_of_its_action",
     # Measured above 0.45 s each (with every parameter) on the 2-core machine.
     "tests/assets/test_ycb_models.py::test_mesh_inertia_agrees_with_drake",
     "tests/assets/test_ycb_models.py::test_no_mesh_object_is_compliant",

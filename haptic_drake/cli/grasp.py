@@ -108,8 +108,11 @@ def run_grasp(args: argparse.Namespace) -> int:
         raise UsageError(f"--yaw-deg: {e}") from None
     config = load_config(GraspConfig, path=args.config) if args.config is not None else None
     meshcat = start_meshcat() if args.meshcat else None
+    action = 0
+    if args.action is not None:
+        action = (config or GraspConfig()).scene.action_index(args.action)
     runner = GraspRunner(info.ycb_id, config, meshcat)
-    outcome = runner.run(GraspPose(yaw_deg=yaw))
+    outcome = runner.run(GraspPose(yaw_deg=yaw, action_index=action))
     if args.json:
         print(json.dumps({
             "object": info.ycb_id,
@@ -169,6 +172,9 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
     grasp.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     grasp.add_argument("--meshcat", action="store_true", help="show the grasp live in Meshcat (needs DRAKE_ALLOW_NETWORK to allow meshcat)")
     grasp.add_argument("--config", type=Path, default=None, help="GraspConfig YAML file")
+    grasp.add_argument("--action", default=None, metavar="NAME",
+                       help="grasp with this action of the config's set (scene.actions; the "
+                       "default set: spread0, spread30, tripod); default: the first")
     grasp.add_argument("--render", type=Path, default=None, metavar="FILE.png",
                        help="also write a picture of the hand and object at the read, with "
                        "the contacts and normals drawn (offscreen VTK, no display needed)")

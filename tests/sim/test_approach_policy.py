@@ -188,3 +188,34 @@ def test_collect_with_the_new_defaults_end_to_end(tmp_path, capsys):
     assert db.actions == ["spread0", "spread30", "tripod"]
     assert list(db.action_index) == [0, 1, 2]
     assert int(db.valid[0].sum()) == 3  # spread 0 over the measured top: three fingers
+
+
+def test_grasp_names_an_unknown_action(capsys):
+    assert main(["grasp", "--object", "mug", "--action", "side"]) == 2
+    assert "unknown action 'side'; the actions are spread0, spread30, tripod" in capsys.readouterr().err
+
+
+def test_the_closed_loops_first_grasp_is_the_database_grasp_of_its_action():
+    """The station's cycler (height and lift from the top sensor at the latch, the action
+    from ``hand.action_command``) grasps as the database grasp does: on the master chef
+    can, whose measured top sets the height, within 10 um (the can has sunk a few um into
+    the compliant table by the latch, so the sensor reads a slightly lower top)."""
+    from pydrake.systems.analysis import Simulator
+
+    from haptic_drake.contact_types import GraspPose
+    from haptic_drake.sim.grasp import GraspRunner
+    from haptic_drake.sim.station import GraspStation
+
+    station = GraspStation("master_chef_can")
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [0.3])
+    station.GetInputPort("hand.action_command").FixValue(context, [1.0])
+    t = station.cycler.timing
+    simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 64)
+    live = station.GetOutputPort("contacts").Eval(context)
+    assert station.GetOutputPort("hand.action").Eval(context)[0] == 1.0
+    recorded = GraspRunner("master_chef_can").run(
+        GraspPose(math.degrees(0.3), action_index=1), full_cycle=False)
+    assert live.valid.all() and recorded.contacts.valid.all()
+    np.testing.assert_allclose(live.position, recorded.contacts.position, rtol=0, atol=1e-5)
