@@ -449,8 +449,11 @@ class GraspDatabase:
         info = self.info()
         meta = info["metadata"]
         header = ("object", "grasps", "all 3 valid", "no_contact", "sim_failure")
+        actions = self.metadata.get("actions")
+        with_actions = f" x {len(actions)} actions ({', '.join(actions)})" if actions else ""
         lines = [
-            f"grasps: {len(self)} ({len(self.objects)} objects, pose set {self.pose_set_spec})",
+            f"grasps: {len(self)} ({len(self.objects)} objects, pose set {self.pose_set_spec}"
+            f"{with_actions})",
             "{:<20} {:>6} {:>11} {:>10} {:>11}".format(*header),
         ]
         for o in info["objects"]:

@@ -137,6 +137,7 @@ def test_a_sweep_records_the_action_of_every_row_and_the_action_names(tmp_path):
     np.testing.assert_array_equal(db.yaw_deg[:8], np.repeat([0.0, 90.0, 180.0, 270.0], 2))
     again = load(tmp_path / "a.npz", check=False)
     assert again.equals(db) and again.pose(3).action_index == 1
+    assert "pose set ring:4 x 2 actions (wide, narrow)" in again.format_info()
     # Without actions: no field, every row action 0 (as a file from before the actions).
     one = collect(["mug"], "ring:2", tmp_path / "b.npz", grasp_fn=synthetic_grasp, progress=False)
     assert one.action_index is None and "actions" not in one.metadata
