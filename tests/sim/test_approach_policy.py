@@ -220,3 +220,21 @@ def test_the_closed_loops_first_grasp_is_the_database_grasp_of_its_action():
         GraspPose(math.degrees(0.3), action_index=1), full_cycle=False)
     assert live.valid.all() and recorded.contacts.valid.all()
     np.testing.assert_allclose(live.position, recorded.contacts.position, rtol=0, atol=1e-5)
+
+
+def test_the_replay_station_answers_with_a_row_of_the_commanded_action(tmp_path):
+    from pydrake.systems.analysis import Simulator
+
+    from haptic_drake.sim.station import ReplayStation
+
+    db = collect(["mug"], "ring:4", tmp_path / "a.npz", grasp_fn=synthetic_grasp,
+                 actions=["wide", "narrow", "low"], progress=False)
+    station = ReplayStation(db, "mug")
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [math.radians(90.0)])
+    for action in (2, 0, 1):
+        station.GetInputPort("hand.action_command").FixValue(context, [float(action)])
+        simulator.AdvanceTo(context.get_time() + 1.0)
+        row = int(station.GetOutputPort("row").Eval(context)[0])
+        assert db.action_index[row] == action and db.yaw_deg[row] == 90.0
