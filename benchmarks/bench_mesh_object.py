@@ -27,7 +27,7 @@ import numpy as np
 import trimesh
 
 from haptic_drake import catalog
-from haptic_drake.config import GraspConfig
+from haptic_drake.config import per_object_approaches
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.object_catalog import CatalogObject, ObjectCatalog, write_catalog
 from haptic_drake.sim.grasp import GraspRunner
@@ -50,7 +50,7 @@ def make_catalogue(folder: Path, faces: int, resolution: float | None) -> tuple[
     soup = trimesh.Trimesh(vertices=1000.0 * mesh.triangles.reshape(-1, 3),
                            faces=np.arange(3 * len(mesh.faces)).reshape(-1, 3), process=False)
     soup.export(str(folder / "can.stl"))
-    approach = GraspConfig().scene.approaches[PRIMITIVE]
+    approach = per_object_approaches()[PRIMITIVE]  # the catalogue entry keeps the same approach
     entry = CatalogObject(id="mesh_soup_can", mesh="can.stl", units="mm", mass=info.mass,
                           approach=approach, contact_resolution=resolution)
     path = folder / "bench.yaml"
