@@ -111,14 +111,15 @@ def test_physics_sweep_on_a_dask_cluster_reproduces_the_committed_ring(tmp_path)
 
     from haptic_drake.data import collect
 
+    committed = load(DATA / "grasps_ring360.npz")
     with (
         distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                  dashboard_address=":0") as cluster,
         distributed.Client(cluster) as client,
-    ):
+    ):  # the ring's own config: each object's own approach, one action
         swept = collect(["061_foam_brick"], "ring:4", tmp_path / "dask.npz",
-                        executor=client.get_executor(), chunk_size=2, progress=False)
-    committed = load(DATA / "grasps_ring360.npz")
+                        executor=client.get_executor(), chunk_size=2, progress=False,
+                        config=committed.metadata["config_yaml"])
     rows = committed.rows_of("061_foam_brick")[[0, 90, 180, 270]]
     np.testing.assert_array_equal(swept.yaw_deg, committed.yaw_deg[rows])
     assert_rows_match(swept.position, swept.normal, swept.force, committed, rows)
