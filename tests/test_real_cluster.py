@@ -53,9 +53,9 @@ def test_collect_on_a_real_cluster_equals_the_local_run(cluster, tmp_path):
 def test_physics_grasps_on_a_real_cluster_equal_the_local_run(cluster, tmp_path):
     """A real Drake grasp on each worker; bit-identical rows on one machine."""
     local = collect(["061_foam_brick"], "ring:2", tmp_path / "local.npz", chunk_size=1,
-                    progress=False)
-    assert main(["collect", "--objects", "061_foam_brick", "--poses", "ring:2",
-                 "--chunk-size", "1", "--no-progress", "--out", str(tmp_path / "remote.npz"),
+                    progress=False, actions=["spread0"])
+    assert main(["collect", "--objects", "061_foam_brick", "--poses", "ring:2", "--actions",
+                 "spread0", "--chunk-size", "1", "--no-progress", "--out", str(tmp_path / "remote.npz"),
                  "--scheduler", cluster.address]) == 0
     remote = load(tmp_path / "remote.npz")
     assert list(remote.status) == ["ok"] * 2
