@@ -14,7 +14,12 @@ from haptic_drake.cli import main
 from haptic_drake.data import drake_grasp, load
 from haptic_drake.data.poses import parse_pose_set
 from haptic_drake.config import GraspConfig, dump_config, load_config
-from haptic_drake.data.sweep import physics_config_yaml, with_approach
+from haptic_drake.data.sweep import (
+    default_config_yaml,
+    physics_config_yaml,
+    sweep_actions,
+    with_approach,
+)
 
 
 def per_object_config_yaml(objects) -> str:
@@ -42,9 +47,16 @@ def committed(request):
     # with each object's own approach (collected before the measured policy; with the
     # approaches of the database's own objects, as a sweep records it), read under
     # today's schema (fields added since, such as the actions, at their defaults).
+    # A database collected with the measured policy: the sweep's default config with its
+    # actions (docs/database.md, "Approach and actions").
     db = load(path)
-    recorded = dump_config(load_config(GraspConfig, text=db.metadata["config_yaml"]))
-    assert recorded == per_object_config_yaml(db.objects), name
+    recorded = load_config(GraspConfig, text=db.metadata["config_yaml"])
+    if recorded.scene.approaches:
+        assert dump_config(recorded) == per_object_config_yaml(db.objects), name
+    else:
+        expected, _ = sweep_actions(default_config_yaml(db.objects), db.objects,
+                                    db.metadata.get("actions"))
+        assert dump_config(recorded) == expected, name
     return name, db
 
 
@@ -54,20 +66,22 @@ def test_committed_database_is_complete_and_good(committed):
     assert db.pose_set_spec == spec
     assert list(db.objects) == [o.ycb_id for o in object_set(set_name)]
     info = db.info()
-    for entry in info["objects"]:
-        assert entry["grasps"] == per_object
-        assert entry["all_valid_fraction"] >= 0.95, entry
+    first = db.action_of() == 0  # the default grasp; other actions may miss small objects
+    for k, entry in enumerate(info["objects"]):
+        assert entry["grasps"] == per_object * len(db.actions)
+        rows = first & (db.object_index == k)
+        assert np.mean(np.all(db.valid[rows], axis=1)) >= 0.95, entry
         assert entry["sim_failure"] == 0, entry
     ok = db.status == "ok"
     np.testing.assert_allclose(np.linalg.norm(db.normal[ok], axis=2), 1.0, atol=1e-9)
 
 
 def test_db_info_cli_on_committed_database(committed, capsys):
-    name, _ = committed
+    name, db = committed
     assert main(["db", "info", str(DATA / name), "--json", "--strict"]) == 0
     out = json.loads(capsys.readouterr().out)
     _, per_object, set_name = DATABASES[name]
-    assert out["grasps"] == len(object_set(set_name)) * per_object
+    assert out["grasps"] == len(object_set(set_name)) * per_object * len(db.actions)
 
 
 # The committed data was made on another CPU: floating-point results of the same code may
