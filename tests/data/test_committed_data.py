@@ -12,7 +12,7 @@ import pytest
 from haptic_drake.catalog import object_set
 from haptic_drake.cli import main
 from haptic_drake.data import drake_grasp, load
-from haptic_drake.data.poses import parse_pose_set
+from haptic_drake.data.poses import parse_pose_set, with_actions
 from haptic_drake.config import GraspConfig, dump_config, load_config
 from haptic_drake.data.sweep import (
     default_config_yaml,
@@ -110,7 +110,7 @@ def test_ring_rows_regenerate_within_tolerance(name, row):
     """Re-running a grasp of a committed ring gives the same numbers (any CPU)."""
     db = load(DATA / name)
     object_id = db.objects[db.object_index[row]]
-    pose = parse_pose_set(db.pose_set_spec).poses[db.pose_index[row]]
+    pose = with_actions(parse_pose_set(db.pose_set_spec), len(db.actions)).poses[db.pose_index[row]]
     assert pose == db.pose(row)
     outcome = drake_grasp(object_id, pose, db.metadata["config_yaml"])
     c = outcome.contacts
