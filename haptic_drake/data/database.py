@@ -298,9 +298,8 @@ class GraspDatabase:
                 [np.nan if o.read_time is None else o.read_time for o in out], dtype=float
             ).reshape(n),
             **_hand_fields(out),
-            action_index=None if all(o.action_index is None for o in out) else np.array(
-                [0 if o.action_index is None else o.action_index for o in out], dtype=np.int32
-            ).reshape(n),
+            action_index=None if "actions" not in metadata else np.array(
+                [o.pose.action_index for o in out], dtype=np.int32).reshape(n),
         )
 
     @classmethod
@@ -337,7 +336,20 @@ class GraspDatabase:
             float(self.object_dx[i]),
             float(self.object_dy[i]),
             float(self.object_yaw_deg[i]),
+            int(self.action_index[i]) if self.action_index is not None else 0,
         )
+
+    @property
+    def actions(self) -> list[str]:
+        """The action names in index order (metadata ``actions``; absent: one action,
+        named by the pose set)."""
+        return list(self.metadata.get("actions") or [self.pose_set_spec])
+
+    def action_of(self) -> np.ndarray:
+        """Every row's action index (zeros for a file without ``action_index``)."""
+        if self.action_index is None:
+            return np.zeros(len(self), dtype=np.int32)
+        return np.asarray(self.action_index)
 
     def outcome(self, i: int) -> GraspOutcome:
         """Row ``i`` as the GraspOutcome the grasp produced."""
@@ -371,12 +383,6 @@ class GraspDatabase:
             return None
         return HandReading(float(self.palm_height[i]), self.finger_joints[i].copy(),
                            bool(self.palm_contact[i]))
-
-    def actions(self) -> list[str]:
-        """The action names, in index order (one, named by the pose set, without an
-        action set)."""
-        names = self.metadata.get("actions")
-        return list(names) if isinstance(names, list) else [self.pose_set_spec]
 
     def rows_of(self, object_id: str) -> np.ndarray:
         """Row indices of one object (YCB id or alias), in pose order."""
@@ -522,7 +528,7 @@ class GraspDatabase:
             if self.has_hand_state:
                 entry.update(self._hand_summary(rows))
             if self.action_index is not None:
-                counts = np.bincount(self.action_index[rows], minlength=len(self.actions()))
+                counts = np.bincount(self.action_index[rows], minlength=len(self.actions))
                 entry["grasps_per_action"] = [int(c) for c in counts]
             per_object.append(entry)
         return {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
@@ -555,8 +561,11 @@ class GraspDatabase:
         info = self.info()
         meta = info["metadata"]
         header = ("object", "grasps", "all 3 valid", "no_contact", "sim_failure")
+        actions = self.metadata.get("actions")
+        with_actions = f" x {len(actions)} actions ({', '.join(actions)})" if actions else ""
         lines = [
-            f"grasps: {len(self)} ({len(self.objects)} objects, pose set {self.pose_set_spec})",
+            f"grasps: {len(self)} ({len(self.objects)} objects, pose set {self.pose_set_spec}"
+            f"{with_actions})",
             "{:<20} {:>6} {:>11} {:>10} {:>11}".format(*header),
         ]
         for o in info["objects"]:
@@ -581,7 +590,7 @@ class GraspDatabase:
                          else f"{100 * o['palm_contact_fraction']:.1f} %")
                 lines.append(f"{o['object']:<20} {height:>17} {proximal:>28} {touch:>12}")
         if self.action_index is not None:
-            lines.append(f"actions: {', '.join(self.actions())}")
+            lines.append(f"actions: {', '.join(self.actions)}")
         hashes = self.model_hashes
         models = f"{len(hashes)} files, digest {provenance.hashes_digest(hashes)[:12]}"
         if installed_model_hashes is not None:

@@ -89,6 +89,9 @@ def build_physics_loop_diagram(
     config.validate()
     loop.validate(config.scene.plant.time_step)
     # An object the training lacks is an unknown object (the reject option can say so).
+    if resolve_object(object_name).ycb_id in config.scene.approaches:  # the hand knows the object
+        raise ConfigError("scene.approaches (per-object approaches) are for database studies; "
+                          "recognition grasps every object by the measured policy: leave it empty")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
     classifier = add_classifier(builder, station, recognizer, threshold)

@@ -12,8 +12,20 @@ import pytest
 from haptic_drake.catalog import object_set
 from haptic_drake.cli import main
 from haptic_drake.data import drake_grasp, load
-from haptic_drake.data.poses import parse_pose_set
-from haptic_drake.data.sweep import default_config_yaml
+from haptic_drake.data.poses import parse_pose_set, with_actions
+from haptic_drake.config import GraspConfig, dump_config, load_config
+from haptic_drake.data.sweep import (
+    default_config_yaml,
+    physics_config_yaml,
+    sweep_actions,
+    with_approach,
+)
+
+
+def per_object_config_yaml(objects) -> str:
+    """The config of the databases collected with the per-object approaches (the fixed
+    read of the default cycle)."""
+    return physics_config_yaml(with_approach(GraspConfig(), "per-object"), objects)
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 # name: (pose set, grasps per object, object set)
@@ -31,10 +43,21 @@ def committed(request):
     path = DATA / name
     if not path.exists():
         pytest.fail(f"{path} is missing; regenerate it (see docs/database.md)")
-    # check=True: the model files must be the installed ones; the config the default one
-    # (with the approaches of the database's own objects, as a sweep records it).
-    objects = load(path, check=False).objects
-    return name, load(path, expect_config_yaml=default_config_yaml(objects))
+    # check=True: the model files must be the installed ones. The config: the default one
+    # with each object's own approach (collected before the measured policy; with the
+    # approaches of the database's own objects, as a sweep records it), read under
+    # today's schema (fields added since, such as the actions, at their defaults).
+    # A database collected with the measured policy: the sweep's default config with its
+    # actions (docs/database.md, "Approach and actions").
+    db = load(path)
+    recorded = load_config(GraspConfig, text=db.metadata["config_yaml"])
+    if recorded.scene.approaches:
+        assert dump_config(recorded) == per_object_config_yaml(db.objects), name
+    else:
+        expected, _ = sweep_actions(default_config_yaml(db.objects), db.objects,
+                                    db.metadata.get("actions"))
+        assert dump_config(recorded) == expected, name
+    return name, db
 
 
 def test_committed_database_is_complete_and_good(committed):
@@ -43,20 +66,22 @@ def test_committed_database_is_complete_and_good(committed):
     assert db.pose_set_spec == spec
     assert list(db.objects) == [o.ycb_id for o in object_set(set_name)]
     info = db.info()
-    for entry in info["objects"]:
-        assert entry["grasps"] == per_object
-        assert entry["all_valid_fraction"] >= 0.95, entry
+    first = db.action_of() == 0  # the default grasp; other actions may miss small objects
+    for k, entry in enumerate(info["objects"]):
+        assert entry["grasps"] == per_object * len(db.actions)
+        rows = first & (db.object_index == k)
+        assert np.mean(np.all(db.valid[rows], axis=1)) >= 0.95, entry
         assert entry["sim_failure"] == 0, entry
     ok = db.status == "ok"
     np.testing.assert_allclose(np.linalg.norm(db.normal[ok], axis=2), 1.0, atol=1e-9)
 
 
 def test_db_info_cli_on_committed_database(committed, capsys):
-    name, _ = committed
+    name, db = committed
     assert main(["db", "info", str(DATA / name), "--json", "--strict"]) == 0
     out = json.loads(capsys.readouterr().out)
     _, per_object, set_name = DATABASES[name]
-    assert out["grasps"] == len(object_set(set_name)) * per_object
+    assert out["grasps"] == len(object_set(set_name)) * per_object * len(db.actions)
 
 
 # The committed data was made on another CPU: floating-point results of the same code may
@@ -85,7 +110,7 @@ def test_ring_rows_regenerate_within_tolerance(name, row):
     """Re-running a grasp of a committed ring gives the same numbers (any CPU)."""
     db = load(DATA / name)
     object_id = db.objects[db.object_index[row]]
-    pose = parse_pose_set(db.pose_set_spec).poses[db.pose_index[row]]
+    pose = with_actions(parse_pose_set(db.pose_set_spec), len(db.actions)).poses[db.pose_index[row]]
     assert pose == db.pose(row)
     outcome = drake_grasp(object_id, pose, db.metadata["config_yaml"])
     c = outcome.contacts
@@ -100,14 +125,15 @@ def test_physics_sweep_on_a_dask_cluster_reproduces_the_committed_ring(tmp_path)
 
     from haptic_drake.data import collect
 
+    committed = load(DATA / "grasps_ring360.npz")
     with (
         distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                  dashboard_address=":0") as cluster,
         distributed.Client(cluster) as client,
-    ):
+    ):  # the ring's own config: each object's own approach, one action
         swept = collect(["061_foam_brick"], "ring:4", tmp_path / "dask.npz",
-                        executor=client.get_executor(), chunk_size=2, progress=False)
-    committed = load(DATA / "grasps_ring360.npz")
+                        executor=client.get_executor(), chunk_size=2, progress=False,
+                        config=committed.metadata["config_yaml"])
     rows = committed.rows_of("061_foam_brick")[[0, 90, 180, 270]]
     np.testing.assert_array_equal(swept.yaw_deg, committed.yaw_deg[rows])
     assert_rows_match(swept.position, swept.normal, swept.force, committed, rows)

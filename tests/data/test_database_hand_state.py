@@ -64,7 +64,7 @@ def test_a_committed_version_1_file_loads_with_no_hand_state(tmp_path):
     assert all(getattr(db, name) is None for name in (*HAND_FIELDS, "action_index"))
     assert not db.has_hand_state and db.hand_reading(0) is None
     assert db.outcome(0).hand_reading is None and db.outcome(0).action_index is None
-    assert db.actions() == [db.pose_set_spec]
+    assert db.actions == [db.pose_set_spec]
     assert "palm_height_min" not in db.info()["objects"][0]
     assert "hand state" not in db.format_info(show_config=False)
     assert db.csv_columns() == CSV_COLUMNS
@@ -176,7 +176,7 @@ def test_actions_round_trip_and_are_checked(swept, tmp_path):
     acted = _with(db, action_index=(np.arange(n) % 2).astype(np.int32),
                   metadata={**db.metadata, "actions": ["spread0", "spread30"]})
     loaded = load(acted.save(tmp_path / "acted.npz"), check=False)
-    assert loaded.equals(acted) and loaded.actions() == ["spread0", "spread30"]
+    assert loaded.equals(acted) and loaded.actions == ["spread0", "spread30"]
     assert loaded.outcome(3).action_index == 1
     assert loaded.info()["objects"][0]["grasps_per_action"] == [6, 6]
     assert "actions: spread0, spread30" in loaded.format_info(show_config=False)

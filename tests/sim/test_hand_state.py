@@ -133,11 +133,11 @@ def test_the_station_latches_the_reading_at_the_read():
 
 
 def _cycler():
-    from haptic_drake.config import GraspConfig
+    from haptic_drake.config import ApproachConfig, GraspConfig
     from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
 
     config = GraspConfig()
-    return GraspCycler(config.cycle, LoopCycleConfig(), config.scene.approaches[BRICK], 0.05)
+    return GraspCycler(config.cycle, LoopCycleConfig(), ApproachConfig(), 0.05)
 
 
 def test_the_cycler_latches_the_reading_at_the_read_and_holds_it():
