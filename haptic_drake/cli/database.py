@@ -27,7 +27,7 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="inspect or export a grasp database",
         description="Inspect or export a grasp database written by `collect`.",
     )
-    verbs = p.add_subparsers(dest="db_command", metavar="{info,export}", required=True)
+    verbs = p.add_subparsers(dest="db_command", metavar="{info,export,subset}", required=True)
     info = verbs.add_parser(
         "info",
         help="per object: grasps, fraction with all three fingers in contact, failures; metadata",
@@ -65,6 +65,21 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
                         help="replace an existing --csv file that is not an earlier export "
                         "(never the input database itself)")
     export.set_defaults(func=run_db_export)
+    subset = verbs.add_parser(
+        "subset",
+        help="write the grasps of some objects to a database of their own",
+        description="Write the rows of the named objects (a set such as paper5, or names) "
+        "to a new grasp database: the grasps a collect of only those objects would have "
+        "written, bit for bit, without the physics (how data/grasps_paper5_*.npz are made "
+        "from the ycb20 databases).",
+    )
+    add_catalog_option(subset)
+    subset.add_argument("file", type=Path, help="grasp database (.npz)")
+    subset.add_argument("--objects", required=True,
+                        help="a named set (paper5, ycb20) or a comma list of object names")
+    subset.add_argument("--out", required=True, type=Path, help="database file to write (.npz)")
+    subset.add_argument("--force", action="store_true", help="replace an existing --out")
+    subset.set_defaults(func=run_db_subset)
     return p
 
 
@@ -170,4 +185,23 @@ def run_db_export(args: argparse.Namespace) -> int:
         _error(disk_full_message(full, args.csv) if full else f"cannot write {args.csv}: {e}")
         return 1
     print(f"wrote {args.csv} ({3 * len(db)} rows)")
+    return 0
+
+
+def run_db_subset(args: argparse.Namespace) -> int:
+    """``db subset``: the rows of some objects, saved atomically as a database."""
+    from haptic_drake.catalog import resolve_objects
+    from haptic_drake.data.database import load
+    from haptic_drake.data.subset import only_objects
+    from haptic_drake.errors import OutputPathError
+
+    if args.out.exists() and _same_file(args.file, args.out):
+        raise OutputPathError(f"--out {args.out} is the input database; give another file name")
+    if args.out.exists() and not args.force:
+        raise OutputPathError(f"--out {args.out} exists; give another file name, or --force "
+                              "to replace it")
+    names = [o.ycb_id for o in resolve_objects(args.objects)]
+    db = only_objects(load(args.file, check=False), names)
+    db.save(args.out)
+    print(f"wrote {args.out} ({len(db)} grasps of {len(db.objects)} objects)")
     return 0

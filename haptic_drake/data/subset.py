@@ -45,6 +45,18 @@ def without_objects(db: Any, objects: Sequence[str]) -> Any:
     return dataclasses.replace(db, objects=keep_objects, metadata=dict(db.metadata), **changes)
 
 
+def only_objects(db: Any, objects: Sequence[str]) -> Any:
+    """``db`` with the rows of ``objects`` (YCB ids or aliases) only, in the database's own
+    object order: the grasps a ``collect`` of just those objects would have written (each
+    grasp depends on its object, pose and config alone), without collecting them again."""
+    keep = {_ycb_id(o) for o in objects}
+    missing = sorted(keep - set(db.objects))
+    if missing:
+        raise UnknownObjectError(
+            f"the database has no grasps of {', '.join(missing)} (it holds {', '.join(db.objects)})")
+    return without_objects(db, [o for o in db.objects if o not in keep])
+
+
 def _ycb_id(name: str) -> str:
     try:
         return resolve_object(name).ycb_id
