@@ -86,12 +86,18 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="grasps to recognise: ring (the training ring, as the paper), heldout "
                    "(off-grid yaws, object moved) or a database PATH (default ring)")
     p.add_argument("--train", action="append", metavar="DB",
-                   help="training database (repeatable; default: the committed ring and "
-                   "jittered ring)")
+                   help="training database (repeatable; default: the committed ring of the "
+                   "objects' setting, see --paper-setting)")
     p.add_argument("--noise-mm", type=float, help="position noise per axis, mm")
     p.add_argument("--noise-deg", type=float, help="normal tilt noise per axis, degrees")
     p.add_argument("--paper-noise", action="store_true",
                    help="the paper-matched noise (docs/evaluation.md); not with --noise-*")
+    p.add_argument("--paper-setting", action="store_true",
+                   help="the databases committed before the approach policy, each object "
+                   "grasped by its own tuned approach (paper5: ring + jittered ring, "
+                   "held-out 100; ycb20: ring 360, held-out 30): the paper's setting and "
+                   "the results committed with it (default: the policy databases, one "
+                   "approach for every object, three actions)")
     p.add_argument("--methods", nargs="+", metavar="M",
                    help=f"key methods (default all: {', '.join(METHODS)}); also the "
                    f"hand-state families {', '.join(HAND_FAMILIES)} and '+' combinations "
@@ -173,6 +179,7 @@ def options(args: argparse.Namespace) -> Any:
         explorations=_names(args.explorations) or defaults.explorations,
         likelihoods=_names(args.likelihoods) or defaults.likelihoods,
         objects=_names(args.objects) or (), noise_mm=noise_mm, noise_deg=noise_deg,
+        setting="paper" if getattr(args, "paper_setting", False) else "policy",
         config_path=str(args.config) if args.config else None,
         budget=args.budget if args.budget is not None else scenario.budget or DEFAULT_BUDGET,
         first_seed=args.seed if args.seed is not None else scenario.seed, base_config=base,

@@ -175,8 +175,8 @@ def plan_open_set(opts: Any) -> tuple[OpenSetSpec, dict[DatabaseRef, Any]]:
 
     cells = all_cells(opts.methods, opts.explorations, opts.likelihoods)
     config = resolve_config(opts)
-    train = load_databases(train_paths(opts.train, opts.objects))
-    tests = load_databases([test_path(opts.test, opts.objects)])
+    train = load_databases(train_paths(opts.train, opts.objects, opts.setting))
+    tests = load_databases([test_path(opts.test, opts.objects, opts.setting)])
     test_ref, test_db = next(iter(tests.items()))
     check_cells_runnable(cells, list(train.values()))
     known = training_objects(list(train.values()))

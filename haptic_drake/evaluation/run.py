@@ -48,7 +48,10 @@ class Options:
     trials: int = DEFAULT_TRIALS
     test: str = "ring"
     train: tuple[str, ...] = ()
-    """Training databases; empty = the committed defaults (ring + jittered ring)."""
+    """Training databases; empty = the committed defaults of ``setting``."""
+    setting: str = "policy"
+    """Which committed databases the defaults are (:data:`haptic_drake.data.defaults.SETTINGS`):
+    the approach policy's, or the paper setting's (per-object approaches)."""
     methods: tuple[str, ...] = METHODS
     explorations: tuple[str, ...] = STRATEGIES
     likelihoods: tuple[str, ...] = LIKELIHOODS
@@ -71,16 +74,17 @@ class Options:
     depends on it."""
 
 
-def test_path(test: str, objects: Sequence[str] = ()) -> Path:
+def test_path(test: str, objects: Sequence[str] = (), setting: str = "policy") -> Path:
     from haptic_drake.data.defaults import test_paths_for
 
-    return test_paths_for(objects)[test] if test in TEST_SETS else Path(test)
+    return test_paths_for(objects, setting)[test] if test in TEST_SETS else Path(test)
 
 
-def train_paths(train: Sequence[str], objects: Sequence[str] = ()) -> list[Path]:
+def train_paths(train: Sequence[str], objects: Sequence[str] = (),
+                setting: str = "policy") -> list[Path]:
     from haptic_drake.data.defaults import train_paths_for
 
-    return [Path(p) for p in train] if train else train_paths_for(objects)
+    return [Path(p) for p in train] if train else train_paths_for(objects, setting)
 
 
 def resolve_config(opts: Options) -> RecognitionConfig:
@@ -120,8 +124,8 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     if config.open_set.enabled:
         raise UsageError("the protocol's tables are closed-set: measure the reject option "
                          "(open_set.enabled) with reproduce --open-set")
-    train = load_databases(train_paths(opts.train, opts.objects))
-    tests = load_databases([test_path(opts.test, opts.objects)])
+    train = load_databases(train_paths(opts.train, opts.objects, opts.setting))
+    tests = load_databases([test_path(opts.test, opts.objects, opts.setting)])
     test_ref, test_db = next(iter(tests.items()))
     train_dbs = list(train.values())
     check_cells_runnable(cells, train_dbs)
