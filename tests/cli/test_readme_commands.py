@@ -34,7 +34,7 @@ CONSOLE_SCRIPT = Path(sys.executable).parent / "haptic-drake"
 
 SKIPPED = {"--meshcat": "Meshcat needs network permission and waits for Enter"}
 TINY_POSES = {"ring:360": "ring:2", "jitter:360:1": "jitter:2:1", "heldout:100:0": "heldout:2:0",
-              "heldout:30:0": "heldout:2:0"}
+              "heldout:30:0": "heldout:2:0", "ring:120": "ring:2", "heldout:20:0": "heldout:2:0"}
 """Long sweeps run on a tiny pose set of the same kind."""
 
 
@@ -86,10 +86,11 @@ def test_the_readme_shows_the_commands_this_test_expects():
     """Guards the extraction itself: a README edit cannot make this test vacuous."""
     commands = [" ".join(c) for c in readme_commands()]
     for expected in ("grasp --object mug --yaw-deg 30", "grasp --object 055_baseball --json",
-                     "models", "db info data/grasps_ring360.npz", "db export", "collect",
-                     "identify --object mug", "reproduce --paper-noise"):
+                     "models", "db info data/grasps_paper5_ring120x3.npz", "db export",
+                     "db subset", "collect", "identify --object mug",
+                     "reproduce --paper-setting --paper-noise"):
         assert any(c.startswith(expected) for c in commands), (expected, commands)
-    assert sum(c.startswith("collect") for c in commands) == 5
+    assert sum(c.startswith("collect") for c in commands) == 7
     assert any("--meshcat" in c for c in commands)
     assert len(commands) >= 10
 
