@@ -34,6 +34,11 @@ DATABASES = {
     "grasps_heldout100.npz": ("heldout:100:0", 100, "paper5"),
     "grasps_ycb20_ring360.npz": ("ring:360", 360, "ycb20"),
     "grasps_ycb20_heldout30.npz": ("heldout:30:0", 30, "ycb20"),
+    # The approach policy's (the defaults), three actions per pose.
+    "grasps_ycb20_ring120x3.npz": ("ring:120", 120, "ycb20"),
+    "grasps_ycb20_heldout20x3.npz": ("heldout:20:0", 20, "ycb20"),
+    "grasps_paper5_ring120x3.npz": ("ring:120", 120, "paper5"),
+    "grasps_paper5_heldout20x3.npz": ("heldout:20:0", 20, "paper5"),
 }
 
 
@@ -66,11 +71,15 @@ def test_committed_database_is_complete_and_good(committed):
     assert db.pose_set_spec == spec
     assert list(db.objects) == [o.ycb_id for o in object_set(set_name)]
     info = db.info()
-    first = db.action_of() == 0  # the default grasp; other actions may miss small objects
+    actions = db.action_of()
     for k, entry in enumerate(info["objects"]):
         assert entry["grasps"] == per_object * len(db.actions)
-        rows = first & (db.object_index == k)
-        assert np.mean(np.all(db.valid[rows], axis=1)) >= 0.95, entry
+        # Every object has a way to grasp it with three fingers almost always (a shared
+        # action set need not suit every object: the tripod misses the two smallest balls,
+        # spread 0 passes beside a box's edge at diagonal yaws; docs/evaluation.md).
+        rates = [np.mean(np.all(db.valid[(db.object_index == k) & (actions == a)], axis=1))
+                 for a in range(len(db.actions))]
+        assert max(rates) >= 0.95, (entry, rates)
         assert entry["sim_failure"] == 0, entry
     ok = db.status == "ok"
     np.testing.assert_allclose(np.linalg.norm(db.normal[ok], axis=2), 1.0, atol=1e-9)
@@ -104,7 +113,9 @@ def assert_rows_match(actual_position, actual_normal, actual_force, db, rows):
 @pytest.mark.parametrize(
     "name, row",
     [("grasps_ring360.npz", r) for r in (0, 361, 1000, 1799)]
-    + [("grasps_ycb20_ring360.npz", r) for r in (2530, 3700, 4365, 5445, 7199)],
+    + [("grasps_ycb20_ring360.npz", r) for r in (2530, 3700, 4365, 5445, 7199)]
+    # the policy's ring: each action (k * 3 + a), a ball, a can, a box, the largest cup
+    + [("grasps_ycb20_ring120x3.npz", r) for r in (0, 1001, 2530, 3701, 5445, 7199)],
 )
 def test_ring_rows_regenerate_within_tolerance(name, row):
     """Re-running a grasp of a committed ring gives the same numbers (any CPU)."""

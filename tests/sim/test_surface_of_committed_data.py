@@ -25,6 +25,8 @@ DATABASES = {
     "grasps_heldout100.npz": "paper5",
     "grasps_ycb20_ring360.npz": "ycb20",
     "grasps_ycb20_heldout30.npz": "ycb20",
+    "grasps_ycb20_ring120x3.npz": "ycb20",
+    "grasps_ycb20_heldout20x3.npz": "ycb20",
 }
 HELDOUT = "grasps_heldout100.npz"
 
