@@ -64,14 +64,16 @@ def test_the_check_catches_flipped_normals():
     assert report.failures().size == report.distance.size
 
 
-@pytest.mark.parametrize("obj", ["007_tuna_fish_can", "024_bowl", "055_baseball"])
-def test_the_check_catches_a_frame_off_by_3_mm(obj):
+# The bowl's allowance outside (2.8 mm, under its rim) takes a larger shift to catch.
+@pytest.mark.parametrize("obj, shift", [("007_tuna_fish_can", 0.003), ("024_bowl", 0.005),
+                                        ("055_baseball", 0.003)])
+def test_the_check_catches_a_frame_off_by_3_mm(obj, shift):
     position, normal, valid, X_PO = _ok_rows(HELDOUT)[obj]
     shifted = X_PO.copy()
-    shifted[:, :3, 3] += [0.0, 0.003, 0.0]  # the object 3 mm off along the palm's y
+    shifted[:, :3, 3] += [0.0, shift, 0.0]  # the object 3 (5) mm off along the palm's y
     report = check_contacts(obj, position, normal, valid, shifted)
     # Every contact whose normal is mostly along y (F3 on +y, F1 and F2 on -y) is now
-    # more than 2 mm off its surface.
+    # more than 0.7 x the shift off its surface.
     along_y = np.abs(normal[valid][:, 1]) > 0.7
     assert along_y.sum() > 10
     assert np.isin(np.flatnonzero(along_y), report.failures()).all()

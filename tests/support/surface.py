@@ -56,7 +56,12 @@ class Limits:
 LIMITS: dict[str, Limits] = {
     "007_tuna_fish_can": Limits(),
     "025_mug": Limits(),
-    "024_bowl": Limits(),
+    # F3 of the policy's spread-0 grasp (palm 120 mm up) presses the concave corner under
+    # the rolled rim (74.5 mm from the axis, 42.4 mm up, normal 26 deg below horizontal):
+    # the contact surface comes in two pieces and its centroid sits up to 2.69 mm out
+    # (measured: every such contact of the policy ring and held-out set; the normals
+    # within 15 deg). The per-object approach (palm 130 mm up) stayed within 1 mm.
+    "024_bowl": Limits(outside=2.8e-3),
     # Compliant (hydroelastic modulus 1e7 Pa): measured indentation up to 1.1 mm.
     "055_baseball": Limits(inside=2.5e-3),
     # Soft foam (2e5 Pa): the fingers press 2-7 mm in (measured up to 7.0 mm).
