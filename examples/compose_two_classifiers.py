@@ -23,7 +23,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from haptic_drake.catalog import resolve_object
 from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
-from haptic_drake.data.defaults import RING, default_path
+from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams.compose import add_classifier, add_controller
 from haptic_drake.recognition import Recognizer
 from haptic_drake.recognition.config import RecognitionConfig

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
-from haptic_drake.data.defaults import RING, default_path
+from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams import load_recognition_config, make_physics_loop
 from haptic_drake.sim.placement import BETWEEN
 

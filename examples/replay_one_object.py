@@ -15,7 +15,7 @@ import statistics
 from pathlib import Path
 
 from haptic_drake.data import load
-from haptic_drake.data.defaults import RING, default_path
+from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams import load_recognition_config, make_replay
 
 

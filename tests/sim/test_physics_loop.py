@@ -42,7 +42,7 @@ from haptic_drake.sim.grasp import cycle_setpoints
 from haptic_drake.sim.placement import SHUFFLE_RADIUS, placement
 
 DATA = Path(__file__).resolve().parents[2] / "data"
-RING = DATA / "grasps_ring360.npz"
+RING = DATA / "grasps_paper5_ring120x3.npz"  # the policy ring of the paper five
 BRICK = "061_foam_brick"
 SURE = 1.0 - 1e-12  # a threshold no belief passes: the run takes its whole budget
 CONFIG = GraspConfig()
@@ -63,7 +63,7 @@ def _ring_predates_the_policy() -> bool:
 
 SAME_AS_RING = pytest.mark.skipif(
     _ring_predates_the_policy(),
-    reason="data/grasps_ring360.npz predates the measured approach policy; re-collect it")
+    reason=f"{RING.name} predates the measured approach policy; re-collect it")
 
 
 # --- the schedule (pure) ---------------------------------------------------------------
@@ -159,9 +159,20 @@ def trained() -> tuple:
 
 
 @functools.cache
+def ring_candidates_of_ring():
+    """The (yaw, action) candidates passive draws from: the ring's own, as the trained
+    loop gets them (``train_recognition``)."""
+    from haptic_drake.diagrams.training import train_recognition
+
+    ring, _ = trained()
+    return train_recognition([ring], RecognitionConfig())[2]
+
+
+@functools.cache
 def runner(threshold: float) -> PhysicsLoopRunner:
     _, recognizer = trained()
-    return PhysicsLoopRunner(build_physics_loop_diagram(recognizer, BRICK, threshold=threshold))
+    return PhysicsLoopRunner(build_physics_loop_diagram(recognizer, BRICK, threshold=threshold,
+                                                        yaws=ring_candidates_of_ring()))
 
 
 @functools.cache
@@ -216,7 +227,9 @@ def test_closed_loop_identifies_the_foam_brick():
 def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
     result, contacts = run_and_read("reset")
     ring, _ = trained()
-    rows = np.flatnonzero(ring.object_index == ring.objects.index(BRICK))
+    # The ring's rows of the action the last grasp took (one ring holds every action).
+    rows = np.flatnonzero((ring.object_index == ring.objects.index(BRICK))
+                          & (ring.action_of() == result.actions[-1]))
     for pose, relative in zip(result.object_poses, result.poses_deg):
         np.testing.assert_allclose(pose[:2], 0.0, atol=1e-6)  # nominal, at rest
         np.testing.assert_allclose(pose[3:], 0.0, atol=1e-4)
@@ -233,7 +246,8 @@ def test_physics_with_reset_is_the_replay_of_the_ring():
     what the ring recorded, so it makes the replay's trial, grasp for grasp."""
     ring, recognizer = trained()
     live = run("reset")
-    replay = ReplayRunner(build_replay_diagram(recognizer, ring, threshold=SURE))
+    replay = ReplayRunner(build_replay_diagram(recognizer, ring, threshold=SURE,
+                                               yaws=ring_candidates_of_ring()))
     recorded = replay.run(BRICK, seed=0, budget=2)
     np.testing.assert_allclose(live.poses_deg, recorded.poses_deg, atol=1e-6)
     np.testing.assert_allclose(live.beliefs, recorded.beliefs, rtol=1e-9, atol=1e-12)
