@@ -117,6 +117,11 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--dump", action="store_true",
                    help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--pose-source", choices=("touch", "sensor"), default=None,
+                   help="run the pose belief beside the classifier and report its yaw error; "
+                   "active and infogain take the object's yaw from it (touch) or from the "
+                   "recording, as a pose sensor (sensor). Not given: no pose belief, the "
+                   "recorded yaw (the committed runs)")
     p.set_defaults(func=run_reproduce)
     return p
 
@@ -147,6 +152,7 @@ def options(args: argparse.Namespace) -> Any:
         first_seed=args.seed if args.seed is not None else scenario.seed, base_config=base,
         scenario_path=str(args.scenario) if args.scenario is not None else None,
         note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
+        pose_source=args.pose_source,
     )
 
 

@@ -41,18 +41,24 @@ class RecordedGraspSource(LeafSystem):
         grasp_count (1): grasps finished so far.
         object_yaw (1): the object's yaw as the last grasp left it (rad).
         row (1): database row of the last grasp (-1 before the first).
+        hand_yaw (1): the hand's yaw of the last grasp (rad, world: the object's yaw plus
+            the row's relative yaw; 0 before the first).
     State (discrete): [row, grasp count, object yaw] (a row index and a count: exact in
         doubles, as they stay far below 2**53).
     Context parameter (abstract): the index of the replayed object, an int.
     Events: periodic discrete update every ``period`` s at ``offset``: one grasp.
     Parameters: the database; the object to replay is chosen per Context
-        (:meth:`set_object`), so one diagram serves every object.
+        (:meth:`set_object`), so one diagram serves every object. ``still``: the object
+        stays where it lies (:meth:`set_object_yaw`) instead of taking each recorded
+        row's own yaw, and the hand goes to the row's relative yaw from there (output
+        ``hand_yaw``: the command snapped to the nearest recorded grasp), so that a pose
+        estimated from touch can follow the object; the rows chosen are the same.
     """
 
     def __init__(self, db: Any, period: float = 1.0, offset: float = 0.0,
-                 object_name: str | None = None):
+                 object_name: str | None = None, still: bool = False):
         super().__init__()
-        self._db = db
+        self._db, self._still = db, bool(still)
         self._rows = [np.flatnonzero(db.object_index == k) for k in range(len(db.objects))]
         self._relative = [
             np.radians(db.yaw_deg[r] - db.object_yaw_deg[r]) for r in self._rows
@@ -72,6 +78,8 @@ class RecordedGraspSource(LeafSystem):
                 name, 1, lambda c, out, i=index: out.SetAtIndex(0, self._value(c, i)),
                 prerequisites_of_calc=deps,
             )
+        self.DeclareVectorOutputPort("hand_yaw", 1, self._calc_hand_yaw,
+                                     prerequisites_of_calc=deps)
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
 
@@ -101,6 +109,10 @@ class RecordedGraspSource(LeafSystem):
         context.get_mutable_abstract_parameter(self._object).set_value(int(k))
         context.SetDiscreteState(self._state, np.array([-1.0, 0.0, 0.0]))
 
+    def set_object_yaw(self, context: Context, yaw: float) -> None:
+        """Where the object lies before the first grasp (rad; the default is 0)."""
+        context.SetDiscreteState(self._state, np.array([-1.0, 0.0, float(yaw)]))
+
     def _value(self, context: Context, index: int) -> float:
         return float(context.get_discrete_state(self._state).get_value()[index])
 
@@ -110,10 +122,14 @@ class RecordedGraspSource(LeafSystem):
         wanted = self._command.Eval(context)[0] - object_yaw
         best = int(np.argmin(np.abs(wrap_angle(self._relative[k] - wanted))))
         row = int(self._rows[k][best])
-        state.set_value(
-            self._state,
-            np.array([row, count + 1, np.radians(self._db.object_yaw_deg[row])]),
-        )
+        yaw = object_yaw if self._still else np.radians(self._db.object_yaw_deg[row])
+        state.set_value(self._state, np.array([row, count + 1, yaw]))
+
+    def _calc_hand_yaw(self, context: Context, output: Any) -> None:
+        row, _, yaw = context.get_discrete_state(self._state).get_value()
+        relative = 0.0 if row < 0 else np.radians(
+            self._db.yaw_deg[int(row)] - self._db.object_yaw_deg[int(row)])
+        output.SetAtIndex(0, float(wrap_angle(yaw + relative)) if row >= 0 else 0.0)
 
     def _calc_contacts(self, context: Context, output: AbstractValue) -> None:
         row = int(self._value(context, 0))

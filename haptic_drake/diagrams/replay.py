@@ -28,6 +28,9 @@ from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
 from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
+from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier, validate_pose_source
+from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 
@@ -44,16 +47,27 @@ class ReplayDiagram:
     source: RecordedGraspSource
     classifier: PPFClassifier
     controller: ExplorationController
+    pose: PoseBeliefClassifier | None = None
+    """The pose belief beside the classifier (with a pose table), else None."""
+    pose_source: str = "sensor"
 
 
 def build_replay_diagram(
     recognizer: Recognizer, test_db: Any, strategy: str = "passive",
     predictions: PosePredictions | None = None, threshold: float | None = None,
-    yaws: np.ndarray | None = None,
+    yaws: np.ndarray | None = None, pose_table: PoseTable | None = None,
+    pose_source: str = "sensor", pose_config: PoseBeliefConfig | None = None,
 ) -> ReplayDiagram:
     """Source + classifier + controller, wired by port name; exports ``belief``,
     ``decision`` and ``confidence``. ``yaws`` (rad) are the poses passive draws from
-    (default: the predictions' ring, else a 1-degree ring)."""
+    (default: the predictions' ring, else a 1-degree ring). With a ``pose_table`` a
+    PoseBeliefClassifier runs beside the classifier (the object then stays where it lies,
+    ``RecordedGraspSource(still=True)``, so that its yaw can be followed by touch) and,
+    with ``pose_source="touch"``, gives the controller its ``object_yaw`` in place of the
+    recorded one."""
+    validate_pose_source(pose_source)
+    if pose_source == "touch" and pose_table is None:
+        raise ConfigError("pose source touch needs a pose table")
     unknown = [o for o in test_db.objects if o not in recognizer.objects]
     if unknown:
         raise HapticDrakeError(
@@ -63,7 +77,8 @@ def build_replay_diagram(
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     builder = DiagramBuilder()
     source = builder.AddNamedSystem(
-        "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4)
+        "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4,
+                                            still=pose_table is not None)
     )
     classifier = builder.AddNamedSystem(
         "ppf_classifier",
@@ -78,10 +93,20 @@ def build_replay_diagram(
     builder.Connect(source.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
     builder.Connect(source.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
     builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
-    builder.Connect(source.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    pose = None
+    if pose_table is not None:
+        from haptic_drake.diagrams.pose import add_pose_classifier
+
+        pose = add_pose_classifier(
+            builder, recognizer, pose_table, classifier, source.GetOutputPort("contacts"),
+            source.GetOutputPort("grasp_count"), source.GetOutputPort("hand_yaw"),
+            GRASP_PERIOD, GRASP_PERIOD / 2, pose_config)
+    yaw_port = pose.GetOutputPort("object_yaw") if pose_source == "touch" else \
+        source.GetOutputPort("object_yaw")
+    builder.Connect(yaw_port, controller.GetInputPort("object_yaw"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
-    return ReplayDiagram(builder.Build(), source, classifier, controller)
+    return ReplayDiagram(builder.Build(), source, classifier, controller, pose, pose_source)
 
 
 
@@ -108,6 +133,9 @@ class ReplayRunner:
         p.source.set_object(source_ctx, ycb_id)
         p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
         p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
+        if p.pose is not None:  # the object lies at a yaw of the seed's (the hand never knows)
+            p.pose.set_seed(p.pose.GetMyMutableContextFromRoot(root), seed)
+            p.source.set_object_yaw(source_ctx, start_yaw(seed))
         db = p.source.database
         log: dict[str, list] = {"beliefs": [], "rows": []}
 
@@ -131,8 +159,25 @@ class ReplayRunner:
         return TrialResult(
             object=ycb_id, objects=p.classifier.objects, decision=p.classifier.decision(ctx),
             grasps=p.classifier.grasps_used(ctx), poses_deg=[float(y) for y in relative],
-            rows=rows, beliefs=log["beliefs"],
+            rows=rows, beliefs=log["beliefs"], **self._pose_fields(root),
         )
+
+    def _pose_fields(self, root: Context) -> dict[str, Any]:
+        from haptic_drake.diagrams.pose import pose_fields
+
+        p = self.parts
+        if p.pose is None:
+            return {}
+        belief = p.classifier.belief(p.classifier.GetMyContextFromRoot(root))
+        truth = p.source.GetOutputPort("object_yaw").Eval(p.source.GetMyContextFromRoot(root))[0]
+        return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
+                           float(truth), p.pose_source)
+
+
+def start_yaw(seed: int) -> float:
+    """Where the object lies before a replayed run's first grasp (rad, drawn from the
+    seed): a pose from touch must find it."""
+    return float(np.random.default_rng([int(seed), 19]).uniform(0.0, 2.0 * np.pi))
 
 
 @dataclass(frozen=True)
@@ -154,13 +199,22 @@ class ReplaySetup:
 def make_replay(
     train_dbs: Sequence[Any], test_db: Any, config: RecognitionConfig | None = None,
     strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
+    pose_source: str | None = None, pose_config: PoseBeliefConfig | None = None,
 ) -> ReplaySetup:
     """Train on ``train_dbs`` (a table over the union of their objects; pose predictions
     from the first ring holding them all) and build the replay runner for ``test_db``,
-    which may hold any of those objects."""
+    which may hold any of those objects. ``pose_source`` (``touch``/``sensor``) also
+    trains a pose table and runs the pose belief (None: none, as before)."""
     config = config or RecognitionConfig()
     threshold = config.threshold if threshold is None else float(threshold)
     recognizer, predictions, yaws = train_recognition(train_dbs, config, strategy,
                                                       train_seed=train_seed)
-    parts = build_replay_diagram(recognizer, test_db, strategy, predictions, threshold, yaws)
+    table = None
+    if pose_source is not None:
+        from haptic_drake.recognition.pose_classifier import train_pose_table
+
+        validate_pose_source(pose_source)
+        table = train_pose_table(recognizer, train_dbs, train_seed, pose_config)
+    parts = build_replay_diagram(recognizer, test_db, strategy, predictions, threshold, yaws,
+                                 table, pose_source or "sensor", pose_config)
     return ReplaySetup(ReplayRunner(parts), config, strategy, threshold)

@@ -109,6 +109,10 @@ class ProtocolSpec:
     budget: int = DEFAULT_BUDGET
     thresholds: tuple[float, ...] = THRESHOLDS
     train_seed: int = 0
+    pose_source: str | None = None
+    """``touch``/``sensor``: run the pose belief beside the classifier (its yaw error is
+    recorded) and take the active strategies' object yaw from it (touch) or from the
+    recording (sensor); None: no pose belief (the sensor's yaw, as before)."""
 
     def config(self, cell: Cell) -> RecognitionConfig:
         """The base config with the cell's method and likelihood, stopping at the top beta."""
@@ -164,6 +168,9 @@ class TrialRecord:
     """Per threshold, the grasp at which the largest belief first passed it; 0 = budget-out."""
     decisions: tuple[str | None, ...]
     """Per threshold, the most likely object at that crossing; None = budget-out."""
+    yaw_error_deg: float | None = None
+    """With a pose belief: the yaw error of the estimate after the run's decision
+    (modulo the object's period; None when wrong, undecided, or one yaw class)."""
 
 
 def first_crossings(
@@ -204,6 +211,7 @@ class TrialTask:
     train_seed: int
     trials: tuple[tuple[str, int], ...]
     """(object, seed) pairs, each run for every cell."""
+    pose_source: str | None = None
 
     @property
     def num_trials(self) -> int:
@@ -235,7 +243,7 @@ def make_tasks(spec: ProtocolSpec, trials_per_task: int | None = None) -> list[T
         raise UsageError(f"trials per task must be >= 1, got {size}")
     tasks = [
         TrialTask(spec.train, spec.test, group, spec.config(group[0]), tuple(spec.thresholds),
-                  spec.budget, spec.train_seed, tuple(pairs[i:i + size]))
+                  spec.budget, spec.train_seed, tuple(pairs[i:i + size]), spec.pose_source)
         for group in training_groups(spec.cells) for i in range(0, len(pairs), size)
     ]
 

@@ -61,6 +61,8 @@ class Options:
     base_config: RecognitionConfig | None = field(default=None, compare=False)
     scenario_path: str | None = None
     """The scenario file the run was given (its recognition is ``base_config``)."""
+    pose_source: str | None = None
+    """``--pose-source``: None (not given) runs no pose belief, as before."""
     note: Callable[[str], None] | None = field(default=None, compare=False)
     """Gets one line when the databases were made with other model files than the
     installed ones (the run goes on: it replays recorded grasps)."""
@@ -120,7 +122,8 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     known = training_objects(train_dbs)
     objects = resolve_objects_in(opts.objects, test_db, known)
     spec = ProtocolSpec(tuple(train), test_ref, objects, known, cells, config, opts.trials,
-                        opts.first_seed, opts.budget, tuple(opts.thresholds))
+                        opts.first_seed, opts.budget, tuple(opts.thresholds),
+                        pose_source=opts.pose_source)
     spec.validate()
     mismatch = model_mismatch((ref.path, db) for ref, db in {**train, **tests}.items())
     if mismatch is not None and opts.note is not None:
@@ -197,6 +200,8 @@ def canonical_command(opts: Options) -> str:
         parts.append(f"--budget {opts.budget}")
     if opts.first_seed:
         parts.append(f"--seed {opts.first_seed}")
+    if opts.pose_source is not None:
+        parts.append(f"--pose-source {opts.pose_source}")
     return " ".join(parts)
 
 

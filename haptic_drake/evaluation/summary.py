@@ -89,7 +89,22 @@ def build_summary(result: ProtocolResult, dbs: dict[DatabaseRef, Any] | None = N
         "protocol": protocol_entry(spec, dbs),
         "cells": summarize_cells(result.records, spec.cells, spec.objects, spec.known,
                                  spec.thresholds, spec.budget),
+        **pose_entry(result),
     }
+
+
+def pose_entry(result: ProtocolResult) -> dict[str, Any]:
+    """With a pose belief (``--pose-source``): where the active strategies took the yaw
+    from, and per cell and object the yaw error of the estimate after the decision
+    (median, 90th percentile, over the trials that have one); nothing without."""
+    from haptic_drake.recognition.pose_stats import yaw_error_summary
+
+    spec = result.spec
+    if spec.pose_source is None:
+        return {}
+    return {"pose": {"source": spec.pose_source,
+                     "yaw_error_deg": yaw_error_summary(result.records, spec.cells,
+                                                        spec.objects)}}
 
 
 def summary_json(summary: dict[str, Any]) -> str:

@@ -59,13 +59,18 @@ def _trained(task: TrialTask) -> tuple[Any, Any, Any]:
     from haptic_drake.diagrams.training import train_recognition
 
     predicted = any(c.exploration != "passive" for c in task.cells)
-    key = (task.train, yaml_dump_typed(task.config), task.train_seed, predicted)
+    key = (task.train, yaml_dump_typed(task.config), task.train_seed, predicted,
+           task.pose_source)
     if key in _TRAINED:
         _TRAINED.move_to_end(key)
         return _TRAINED[key]
     strategy = "active" if predicted else "passive"
-    trained = train_recognition([_database(r) for r in task.train], task.config, strategy,
-                                train_seed=task.train_seed)
+    dbs = [_database(r) for r in task.train]
+    trained = train_recognition(dbs, task.config, strategy, train_seed=task.train_seed)
+    if task.pose_source is not None:
+        from haptic_drake.recognition.pose_classifier import train_pose_table
+
+        trained = (*trained, train_pose_table(trained[0], dbs, task.train_seed))
     return _remember(_TRAINED, key, trained)
 
 
@@ -74,15 +79,18 @@ def _runner(task: TrialTask, cell: Cell) -> Any:
 
     from haptic_drake.diagrams import ReplayRunner, build_replay_diagram
 
-    key = (task.train, task.test, yaml_dump_typed(task.config), task.train_seed, cell.exploration)
+    key = (task.train, task.test, yaml_dump_typed(task.config), task.train_seed, cell.exploration,
+           task.pose_source)
     if key in _RUNNERS:
         _RUNNERS.move_to_end(key)
         return _RUNNERS[key]
-    recognizer, predictions, yaws = _trained(task)
+    recognizer, predictions, yaws, *pose_table = _trained(task)
     if cell.exploration == "passive":
         predictions = None  # exactly what make_replay builds for passive
+    table = pose_table[0] if pose_table else None
     parts = build_replay_diagram(recognizer, _database(task.test), cell.exploration,
-                                 predictions, max(task.thresholds), yaws)
+                                 predictions, max(task.thresholds), yaws, table,
+                                 task.pose_source or "sensor")
     return _remember(_RUNNERS, key, ReplayRunner(parts))
 
 
@@ -96,7 +104,8 @@ def run_task(task: TrialTask) -> list[TrialRecord]:
             crossings, decisions = first_crossings(trial.beliefs, task.thresholds,
                                                    trial.objects)
             _check_consistent(trial, crossings, decisions, task.budget)
-            records.append(TrialRecord(cell, obj, seed, trial.grasps, crossings, decisions))
+            records.append(TrialRecord(cell, obj, seed, trial.grasps, crossings, decisions,
+                                       trial.yaw_error_deg))
     return records
 
 

@@ -18,12 +18,16 @@ grasp's keys score every (object, relative yaw) by summing ``w`` over the entrie
 hit (one ``bincount``), and a yaw class whose keys a grasp never hits scores 0.
 
 Rotational symmetry is found from the data, never from the object's name: per object,
-the cosine similarity of the key histograms of two independent halves of the samples,
-at yaw b and at b + d, averaged over b, is compared with its value at d = 0 (the noise
-ceiling). An object whose histograms at every shift d * 360/n (k = 1..n-1) reach
-``symmetry_ratio`` of the ceiling has n-fold symmetry; at every shift, it has one yaw
-class (a ball, a can, a bowl): its counts are pooled over the symmetric yaws, and its
-yaw is only defined modulo ``360 / n`` degrees (not at all when n = Y).
+the cosine similarity S(d) of the key histograms at yaw class b and at b + d, averaged
+over b, is compared with its value at the nearest shift, one class (the ceiling: the
+nearest other grasps, with their own noise, placement and drift). An object whose S at
+every shift k * Y/n (k = 1..n-1) reaches ``symmetry_ratio`` of the ceiling has n-fold
+symmetry; at every shift, it has one yaw class (a ball, a can, a bowl): its counts are
+pooled over the symmetric yaws, and its yaw is only defined modulo ``360 / n`` degrees
+(not at all when n = Y). (Measured on the committed ycb20 ring: every ball, can, bowl
+and cup at >= 0.96 of the ceiling at every shift; the boxes at 0.00-0.15 except at 180
+deg, >= 1.03; the foam brick, the cube and the wood block also at 90 deg; the mug
+0.53-0.58 at every shift.)
 """
 
 from __future__ import annotations
@@ -49,8 +53,9 @@ class PoseTableConfig:
     """How the pose table is binned and smoothed (plain fields, YAML-loadable)."""
 
     bin_deg: float = 0.0
-    """Width of a yaw class (deg); 0: the training ring's own step (1 deg for ring:360).
-    Must divide 360 into whole classes."""
+    """Width of a yaw class (deg); 0: the step of the training rings' yaws (1 deg for
+    ring:360; 1 deg when no training database is a ring). Must divide 360 into whole
+    classes."""
     smooth_deg: float = 2.0
     """Counts are spread over the neighbouring yaw classes with a triangular kernel of
     this half-width (deg): a grasp 1 deg off a training yaw keys almost alike."""
@@ -162,14 +167,16 @@ def _circular_kernel(half_width_bins: float) -> tuple[np.ndarray, np.ndarray]:
     return offsets, weights / weights.sum()
 
 
-def _symmetry(halves: tuple[np.ndarray, np.ndarray], ratio: float) -> tuple[int, np.ndarray]:
-    """n-fold symmetry from two independent halves' key histograms (K_o, Y) each."""
-    a, b = (h / np.maximum(np.linalg.norm(h, axis=0, keepdims=True), 1e-12) for h in halves)
+def _symmetry(counts: np.ndarray, ratio: float) -> tuple[int, np.ndarray]:
+    """n-fold symmetry from an object's key histograms (K_o, Y), and S(d) / ceiling."""
+    a = counts / np.maximum(np.linalg.norm(counts, axis=0, keepdims=True), 1e-12)
     Y = a.shape[1]
-    # sim[d] = mean_b <a[:, b], b[:, b + d]>: a cross-correlation along the yaws.
-    sim = np.fft.irfft((np.conj(np.fft.rfft(a, axis=1)) * np.fft.rfft(b, axis=1)).sum(axis=0),
-                       n=Y) / Y
-    ceiling = sim[0]
+    if Y < 3:
+        return 1, np.ones(Y)
+    # sim[d] = mean_b <a[:, b], a[:, b + d]>: an autocorrelation along the yaws.
+    f = np.fft.rfft(a, axis=1)
+    sim = np.fft.irfft((np.conj(f) * f).sum(axis=0), n=Y) / Y
+    ceiling = 0.5 * (sim[1] + sim[-1])
     rel = sim / ceiling if ceiling > 0 else np.ones(Y)
     best = 1
     for n in range(2, Y + 1):
@@ -185,15 +192,15 @@ def build_pose_table(
     """Count every training row's keys by (object, relative yaw class), over every
     database (in :func:`~haptic_drake.data.training.training_order`, with the object
     table's noise streams), find each object's symmetry and weigh the entries."""
-    from haptic_drake.data.training import training_order
+    from haptic_drake.data.training import is_ring, training_order
 
     config = config or PoseTableConfig()
     dbs = training_order(list(dbs))
     objects = tuple(objects)
-    per_object: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # keys, rel deg, half
-    relative_all = []
+    per_object: list[tuple[np.ndarray, np.ndarray]] = []  # keys, relative yaw deg
+    ring_relative = []
     for name in objects:
-        found_k, found_r, found_h = [], [], []
+        found_k, found_r = [], []
         for part, db in enumerate(dbs):
             if name not in db.objects:
                 continue
@@ -202,19 +209,18 @@ def build_pose_table(
                 continue
             keys, usable = row_keys(db, rows, features, noise, object_rng(seed, name, part))
             rel = np.mod(db.yaw_deg[rows] - db.object_yaw_deg[rows], 360.0)
-            relative_all.append(rel)
-            shape = keys.shape
-            half = np.broadcast_to((np.arange(shape[1]) % 2)[None, :, None], shape)
+            if is_ring(db):
+                ring_relative.append(rel)
             found_k.append(keys[usable])
-            found_r.append(np.broadcast_to(rel[:, None, None], shape)[usable])
-            found_h.append(half[usable])
+            found_r.append(np.broadcast_to(rel[:, None, None], keys.shape)[usable])
         if not found_k:
             raise PoseTableError(f"the training databases have no grasps of {name}")
-        per_object.append(tuple(np.concatenate(x) for x in (found_k, found_r, found_h)))
-    bin_deg = config.bin_deg or ring_step_deg(np.concatenate(relative_all))
+        per_object.append((np.concatenate(found_k), np.concatenate(found_r)))
+    bin_deg = config.bin_deg or (ring_step_deg(np.concatenate(ring_relative))
+                                 if ring_relative else 1.0)
     Y = _check_bins(bin_deg)
     M = len(objects)
-    all_keys = np.unique(np.concatenate([k for k, _, _ in per_object]))
+    all_keys = np.unique(np.concatenate([k for k, _ in per_object]))
     K = all_keys.size
     if K == 0:
         raise PoseTableError("pose table: no training grasp produced a key")
@@ -223,17 +229,13 @@ def build_pose_table(
     similarity = np.ones((M, Y))
     object_log_p = np.zeros((K + 1, M))
     entry_keys, entry_cells, entry_w = [], [], []
-    for o, (keys, rel, half) in enumerate(per_object):
+    for o, (keys, rel) in enumerate(per_object):
         kidx = np.searchsorted(all_keys, keys)
         b = np.mod(np.round(rel / bin_deg).astype(np.int64), Y)
         local, inv = np.unique(kidx, return_inverse=True)
-        halves = []
-        for h in (0, 1):
-            H = np.zeros((local.size, Y))
-            np.add.at(H, (inv[half == h], b[half == h]), 1.0)
-            halves.append(H)
-        counts = halves[0] + halves[1]
-        n, similarity[o] = _symmetry((halves[0], halves[1]), config.symmetry_ratio)
+        counts = np.zeros((local.size, Y))
+        np.add.at(counts, (inv, b), 1.0)
+        n, similarity[o] = _symmetry(counts, config.symmetry_ratio)
         symmetry[o] = n
         # The object's own frequency (Laplace-smoothed, as the naive-Bayes likelihood).
         per_key = counts.sum(axis=1)
