@@ -16,6 +16,9 @@ from haptic_drake.recognition.config import LIKELIHOODS, METHODS
 from haptic_drake.sim.placement import BETWEEN
 
 REPLAY_BUDGET, PHYSICS_BUDGET = 500, 30
+DEFAULT_POSE_SOURCE = "sensor"
+"""Where active and infogain take the object's yaw from unless --pose-source says
+(docs/recognition.md, "Pose from touch", has the measurement)."""
 
 _EPILOG = """\
 examples:
@@ -71,6 +74,11 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, metavar="YAML",
                    help="RecognitionConfig YAML (noise, steps, likelihood options); the "
                    "flags above override it")
+    p.add_argument("--pose-source", choices=("touch", "sensor"), default=None,
+                   help="where active and infogain take the object's yaw from: the pose "
+                   "belief from touch (with --physics: no pose sensor in the loop), or a "
+                   f"pose sensor (default {DEFAULT_POSE_SOURCE}); the yaw estimate is "
+                   "printed either way")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--scenario", type=Path, metavar="YAML",
                    help="a whole run in one file (object, grasp physics and cycle, loop "
@@ -178,6 +186,7 @@ def run_identify(args: argparse.Namespace) -> int:
         args.object, method=None, exploration=args.exploration, likelihood=None,
         seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
         note=_stderr_line("note"), recognition=scenario.recognition,
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
     )
     if args.json:
         print(json.dumps({
@@ -189,11 +198,39 @@ def run_identify(args: argparse.Namespace) -> int:
             "correct": trial.correct, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
-            "model_mismatch": setup.model_mismatch,
+            "model_mismatch": setup.model_mismatch, **pose_json(trial),
         }, indent=2))
     else:
         print(format_trial(trial, setup.threshold))
     return 0 if trial.decided else 1
+
+
+def pose_json(trial: Any) -> dict[str, Any]:
+    """The JSON fields of the pose belief: where the yaw came from, the estimate of the
+    decided (else most likely) object, its spread and period, the true yaw and the error
+    (deg; None where there is none)."""
+    if trial.pose_source is None:
+        return {}
+
+    def r(v: Any) -> Any:
+        return None if v is None else round(v, 4)
+
+    return {"pose_source": trial.pose_source, "yaw_estimate_deg": r(trial.yaw_estimate_deg),
+            "yaw_spread_deg": r(trial.yaw_spread_deg), "yaw_period_deg": r(trial.yaw_period_deg),
+            "object_yaw_deg": r(trial.object_yaw_deg), "yaw_error_deg": r(trial.yaw_error_deg)}
+
+
+def format_yaw(trial: Any) -> str | None:
+    """One line: the yaw estimate beside the decision (None without a pose belief)."""
+    if trial.pose_source is None:
+        return None
+    truth = "" if trial.object_yaw_deg is None else f"; true {trial.object_yaw_deg:.1f}"
+    if trial.yaw_estimate_deg is None:
+        return f"yaw: none (one yaw class: its yaw means nothing{truth}; pose from {trial.pose_source})"
+    period = "" if trial.yaw_period_deg >= 360 else f", modulo {trial.yaw_period_deg:g}"
+    error = "" if trial.yaw_error_deg is None else f", error {trial.yaw_error_deg:.1f}"
+    return (f"yaw: {trial.yaw_estimate_deg:.1f} deg +- {trial.yaw_spread_deg:.1f}{period}"
+            f"{truth}{error}; pose from {trial.pose_source}")
 
 
 def _stderr_line(kind: str) -> Any:
@@ -231,6 +268,9 @@ def format_trial(trial: Any, threshold: float) -> str:
                      f"(belief > {threshold:g}; {verdict})")
     else:
         lines.append(f"no decision: no belief passed {threshold:g} in {trial.grasps} grasps")
+    yaw = format_yaw(trial)
+    if yaw is not None:
+        lines.append(yaw)
     return "\n".join(lines)
 
 
@@ -263,6 +303,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
         note=_stderr_line("warning"), recognition=scenario.recognition,
         grasp_config=scenario.grasp, loop=scenario.loop,
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
     )
     if args.json:
         print(json.dumps({
@@ -278,7 +319,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],
                               "rpy_deg": [round(v, 4) for v in pose[3:]]}
                              for pose in trial.object_poses],
-            "wall_times_s": [round(w, 4) for w in trial.wall_times_s],
+            "wall_times_s": [round(w, 4) for w in trial.wall_times_s], **pose_json(trial),
         }, indent=2))
     else:
         print(format_physics_trial(trial, setup.threshold))

@@ -19,6 +19,8 @@ from haptic_drake.diagrams.replay import ReplaySetup
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import validate_strategy
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
+from haptic_drake.recognition.pose_classifier import validate_pose_source
 from haptic_drake.recognition.config import (
     RecognitionConfig,
     load_recognition_config,
@@ -38,13 +40,16 @@ def identify_from_files(
     budget: int = 500, train: Sequence[str | Path] | None = None,
     replay: str | Path | None = None, config_path: str | Path | None = None,
     note: Callable[[str], None] | None = None, recognition: RecognitionConfig | None = None,
+    pose_source: str | None = None,
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
     input checked before any work (names list their choices). ``replay`` defaults to the
     first training database that holds the object. Databases made with other model files
     than the installed ones are replayed all the same: ``note`` (if given) gets one line
     saying so, and the setup's ``model_mismatch`` holds it. ``recognition`` (e.g. a
-    scenario's) stands in for the defaults when no ``config_path`` is given."""
+    scenario's) stands in for the defaults when no ``config_path`` is given.
+    ``pose_source`` (``touch``/``sensor``) runs the pose belief beside the classifier
+    (:func:`~haptic_drake.diagrams.replay.make_replay`); None: none."""
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import model_mismatch
@@ -67,7 +72,10 @@ def identify_from_files(
     mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
     if mismatch is not None and note is not None:
         note(f"{mismatch}; replaying the recorded grasps as they are")
-    setup = replay_loop.make_replay(train_dbs, test_db, config, exploration, threshold)
+    if pose_source is not None:
+        validate_pose_source(pose_source)
+    setup = replay_loop.make_replay(train_dbs, test_db, config, exploration, threshold,
+                                    pose_source=pose_source)
     setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
                     model_mismatch=mismatch)
     return setup.runner.run(object_name, seed=seed, budget=budget), setup
@@ -83,7 +91,7 @@ def identify_in_physics_from_files(
     progress: Callable[[int, TrialResult], None] | None = None,
     allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
     recognition: RecognitionConfig | None = None, grasp_config: GraspConfig | None = None,
-    loop: LoopCycleConfig | None = None,
+    loop: LoopCycleConfig | None = None, pose_source: str | None = None,
 ) -> tuple[TrialResult, PhysicsSetup]:
     """``identify --physics`` as a function: every input checked before any work.
 
@@ -93,7 +101,10 @@ def identify_in_physics_from_files(
     the objects and files) unless ``allow_model_mismatch``; then ``note`` (if given) gets
     one line and the setup's ``model_mismatch`` holds it. ``recognition``, ``grasp_config``
     and ``loop`` (e.g. a scenario's) are used as given (``config_path`` and
-    ``grasp_config_path``, when given, win)."""
+    ``grasp_config_path``, when given, win). ``pose_source`` as for
+    :func:`identify_from_files`; with ``touch`` the loop has no pose sensor, and with
+    ``between="shuffle"`` the pose belief expects the object put down anew before every
+    grasp (``PoseBeliefConfig.moved`` 1)."""
     from haptic_drake.config import load_config
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
@@ -106,6 +117,8 @@ def identify_in_physics_from_files(
         validate_threshold(threshold)
     validate_seed(seed)
     validate_between(between)
+    if pose_source is not None:
+        validate_pose_source(pose_source)
     if budget < 1:
         raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
     if grasp_config_path is not None:
@@ -125,8 +138,16 @@ def identify_in_physics_from_files(
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
     setup = physics_loop.make_physics_loop(train_dbs, object_name, config, exploration,
                                            threshold, grasp_config=grasp_config, loop=loop,
-                                           meshcat=meshcat)
+                                           meshcat=meshcat, pose_source=pose_source,
+                                           pose_config=pose_config_for(between))
     setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch)
     result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
     return result, setup
 
+
+
+def pose_config_for(between: str) -> PoseBeliefConfig:
+    """The pose belief's motion model for a ``--between`` placement: ``shuffle`` puts the
+    object down at a new yaw before every grasp (``moved`` 1: each grasp's yaw is its
+    own); ``keep`` and ``reset`` leave it to drift."""
+    return PoseBeliefConfig(moved=1.0 if between == "shuffle" else 0.0)

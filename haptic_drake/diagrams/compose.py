@@ -30,10 +30,14 @@ def add_classifier(builder: DiagramBuilder, station: Any, recognizer: Recognizer
 def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassifier,
                    strategy: str = "passive", predictions: PosePredictions | None = None,
                    yaws: np.ndarray | None = None,
-                   name: str = "exploration_controller") -> ExplorationController:
+                   name: str = "exploration_controller",
+                   object_yaw: Any = None) -> ExplorationController:
     """An ExplorationController following ``classifier``'s belief and the station's
     ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
-    passive draws from (default: the predictions' ring, else a 1-degree ring)."""
+    passive draws from (default: the predictions' ring, else a 1-degree ring).
+    ``object_yaw``: another output port to take the object's yaw from (a
+    PoseBeliefClassifier's ``object_yaw``; then it is connected by the caller once it
+    exists: pass ``"later"``)."""
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     s = station.schedule
@@ -41,7 +45,10 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
         strategy, len(classifier.objects), yaws, predictions,
         period=s.period, offset=s.choose_offset))
     builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
-    builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    if object_yaw is None:
+        builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+    elif object_yaw != "later":
+        builder.Connect(object_yaw, controller.GetInputPort("object_yaw"))
     builder.Connect(controller.GetOutputPort("grasp_yaw"),
                     station.GetInputPort("wrist.yaw_command"))
     return controller

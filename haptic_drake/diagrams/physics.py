@@ -32,6 +32,9 @@ from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
 from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
+from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier, validate_pose_source
+from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.contacts import ContactExtractor
@@ -61,12 +64,15 @@ class PhysicsLoopDiagram:
     driver: BarrettHandDriver
     cycler: GraspCycler
     extractor: ContactExtractor
-    yaw_sensor: ObjectYawSensor
+    yaw_sensor: ObjectYawSensor | None
+    """None with the pose from touch: the loop has no pose sensor."""
     classifier: PPFClassifier
     controller: ExplorationController
     config: GraspConfig
     station: GraspStation | None = None
     """The sub-diagram holding everything but the classifier and the controller."""
+    pose: PoseBeliefClassifier | None = None
+    pose_source: str = "sensor"
 
 
 def build_physics_loop_diagram(
@@ -74,6 +80,8 @@ def build_physics_loop_diagram(
     predictions: PosePredictions | None = None, threshold: float | None = None,
     yaws: np.ndarray | None = None, config: GraspConfig | None = None,
     loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
+    pose_table: PoseTable | None = None, pose_source: str = "sensor",
+    pose_config: PoseBeliefConfig | None = None,
 ) -> PhysicsLoopDiagram:
     """A :class:`~haptic_drake.sim.station.GraspStation` on ``object_name`` (plant, hand,
     wrist, table, object, BarrettHandDriver, GraspCycler, ContactExtractor,
@@ -83,7 +91,16 @@ def build_physics_loop_diagram(
     One loop cycle (``cycler.timing.period`` s, latched at ``first_latch``): the object
     may be put back at its start; the controller chooses ``choose_lead`` later, the cycler
     latches that yaw ``choose_lead`` after that, turns, grasps, reads; the classifier
-    updates ``CLASSIFY_DELAY`` after the read. Headless unless a Meshcat is given."""
+    updates ``CLASSIFY_DELAY`` after the read. Headless unless a Meshcat is given.
+
+    With a ``pose_table`` a PoseBeliefClassifier runs beside the classifier (the hand yaw
+    of each grasp: the controller's command, which the wrist holds); with
+    ``pose_source="touch"`` it feeds the controller's ``object_yaw`` and the station is
+    built without the ObjectYawSensor."""
+    validate_pose_source(pose_source)
+    if pose_source == "touch" and pose_table is None:
+        raise ConfigError("pose source touch needs a pose table")
+    touch = pose_source == "touch"
     config = config or GraspConfig()
     loop = loop or LoopCycleConfig()
     config.validate()
@@ -91,16 +108,29 @@ def build_physics_loop_diagram(
     if resolve_object(object_name).ycb_id not in recognizer.objects:
         raise HapticDrakeError(f"the training lacks {resolve_object(object_name).ycb_id}")
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat))
+    station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat,
+                                                             yaw_sensor=not touch))
     classifier = add_classifier(builder, station, recognizer, threshold)
-    controller = add_controller(builder, station, classifier, strategy, predictions, yaws)
+    controller = add_controller(builder, station, classifier, strategy, predictions, yaws,
+                                object_yaw="later" if touch else None)
+    pose = None
+    if pose_table is not None:
+        from haptic_drake.diagrams.pose import add_pose_classifier
+
+        s = station.schedule
+        pose = add_pose_classifier(
+            builder, recognizer, pose_table, classifier, station.GetOutputPort("contacts"),
+            station.GetOutputPort("grasp_count"), controller.GetOutputPort("grasp_yaw"),
+            s.period, s.classify_offset, pose_config)
+        if touch:
+            builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")
     builder.ExportOutput(controller.GetOutputPort("grasp_yaw"), "grasp_yaw")
     return PhysicsLoopDiagram(builder.Build(), station.scene, station.driver, station.cycler,
                               station.extractor, station.yaw_sensor, classifier, controller,
-                              config, station)
+                              config, station, pose, pose_source)
 
 
 def _pose_row(X_WO: Any) -> list[float]:
@@ -203,7 +233,19 @@ class PhysicsLoopRunner:
         ctx = p.classifier.GetMyContextFromRoot(self.simulator.get_context())
         used = p.classifier.grasps_used(ctx)
         return replace(partial(used), decision=p.classifier.decision(ctx),
-                       poses_deg=log["poses"][:used], object_poses=log["object"][:used])
+                       poses_deg=log["poses"][:used], object_poses=log["object"][:used],
+                       **self._pose_fields(log["object"][:used]))
+
+    def _pose_fields(self, object_poses: list[list[float]]) -> dict[str, Any]:
+        from haptic_drake.diagrams.pose import pose_fields
+
+        p, root = self.parts, self.simulator.get_context()
+        if p.pose is None:
+            return {}
+        belief = p.classifier.belief(p.classifier.GetMyContextFromRoot(root))
+        truth = np.radians(object_poses[-1][5]) if object_poses else None
+        return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
+                           truth, p.pose_source)
 
 
 @dataclass(frozen=True)
@@ -224,15 +266,24 @@ def make_physics_loop(
     train_dbs: Sequence[Any], object_name: str, config: RecognitionConfig | None = None,
     strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
     grasp_config: GraspConfig | None = None, loop: LoopCycleConfig | None = None,
-    meshcat: Meshcat | None = None,
+    meshcat: Meshcat | None = None, pose_source: str | None = None,
+    pose_config: PoseBeliefConfig | None = None,
 ) -> PhysicsSetup:
-    """Train as :func:`make_replay` does and build the physics loop on ``object_name``."""
+    """Train as :func:`make_replay` does and build the physics loop on ``object_name``
+    (``pose_source``: with the pose belief, as :func:`make_replay`)."""
     config = config or RecognitionConfig()
     threshold = config.threshold if threshold is None else float(threshold)
     resolve_object(object_name)
     recognizer, predictions, yaws = train_recognition(train_dbs, config, strategy,
                                                       train_seed=train_seed)
+    table = None
+    if pose_source is not None:
+        from haptic_drake.recognition.pose_classifier import train_pose_table
+
+        validate_pose_source(pose_source)
+        table = train_pose_table(recognizer, train_dbs, train_seed, pose_config)
     parts = build_physics_loop_diagram(recognizer, object_name, strategy, predictions,
-                                       threshold, yaws, grasp_config, loop, meshcat)
+                                       threshold, yaws, grasp_config, loop, meshcat,
+                                       table, pose_source or "sensor", pose_config)
     runner = PhysicsLoopRunner(parts, realtime_rate=1.0 if meshcat is not None else 0.0)
     return PhysicsSetup(runner, config, strategy, threshold)

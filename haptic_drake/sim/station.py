@@ -74,11 +74,13 @@ class GraspStation(Diagram):
     (:class:`GraspConfig`), the loop timing (:class:`LoopCycleConfig`), and a Meshcat to
     draw in (headless if None). Handles to the parts: ``scene`` (plant, joints, bodies),
     ``driver``, ``cycler``, ``extractor``, ``yaw_sensor``; ``schedule`` for the
-    recognition systems.
+    recognition systems. ``yaw_sensor=False`` leaves the ObjectYawSensor (and the
+    ``object_yaw`` output) out: a robot without a pose sensor (``yaw_sensor`` is None).
     """
 
     def __init__(self, object_name: str, config: GraspConfig | None = None,
-                 loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None):
+                 loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
+                 yaw_sensor: bool = True):
         super().__init__()
         config = config or GraspConfig()
         loop = loop or LoopCycleConfig()
@@ -104,7 +106,8 @@ class GraspStation(Diagram):
             "contact_extractor",
             ContactExtractor(plant, scene.hand, scene.object_body, config.contacts),
         )
-        sensor = builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
+        sensor = (builder.AddNamedSystem("object_yaw_sensor", ObjectYawSensor(scene.object_body))
+                  if yaw_sensor else None)
         height = builder.AddNamedSystem("object_height_sensor",
                                         ObjectHeightSensor(scene.object_body))
         connect = builder.Connect
@@ -115,14 +118,16 @@ class GraspStation(Diagram):
                 plant.get_desired_state_input_port(scene.wrist))
         connect(plant.get_contact_results_output_port(), extractor.GetInputPort("contact_results"))
         connect(plant.get_body_poses_output_port(), extractor.GetInputPort("body_poses"))
-        connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+        if sensor is not None:
+            connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
         connect(extractor.GetOutputPort("contacts"), cycler.GetInputPort("contacts"))
         connect(plant.get_body_poses_output_port(), height.GetInputPort("body_poses"))
         connect(height.GetOutputPort("object_height"), cycler.GetInputPort("object_height"))
         builder.ExportInput(cycler.GetInputPort("grasp_yaw"), "wrist.yaw_command")
         builder.ExportOutput(cycler.GetOutputPort("read_contacts"), "contacts")
         builder.ExportOutput(cycler.GetOutputPort("grasp_count"), "grasp_count")
-        builder.ExportOutput(sensor.GetOutputPort("object_yaw"), "object_yaw")
+        if sensor is not None:
+            builder.ExportOutput(sensor.GetOutputPort("object_yaw"), "object_yaw")
         builder.ExportOutput(plant.get_state_output_port(scene.hand), "hand.state")
         builder.ExportOutput(plant.get_state_output_port(scene.wrist), "wrist.state")
         if meshcat is not None:
