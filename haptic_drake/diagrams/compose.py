@@ -31,7 +31,7 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
                    strategy: str = "passive", predictions: PosePredictions | None = None,
                    yaws: np.ndarray | None = None,
                    name: str = "exploration_controller",
-                   object_yaw: Any = None) -> ExplorationController:
+                   object_yaw: Any = None, yaw_classes: int = 0) -> ExplorationController:
     """An ExplorationController following ``classifier``'s belief and the station's
     ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
     passive draws from (default: the predictions' ring, else a 1-degree ring).
@@ -43,7 +43,7 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
     s = station.schedule
     controller = builder.AddNamedSystem(name, ExplorationController(
         strategy, len(classifier.objects), yaws, predictions,
-        period=s.period, offset=s.choose_offset))
+        period=s.period, offset=s.choose_offset, yaw_classes=yaw_classes))
     builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
     if object_yaw is None:
         builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))

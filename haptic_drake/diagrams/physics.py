@@ -111,8 +111,11 @@ def build_physics_loop_diagram(
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat,
                                                              yaw_sensor=not touch))
     classifier = add_classifier(builder, station, recognizer, threshold)
+    from haptic_drake.diagrams.replay import yaw_classes
+
     controller = add_controller(builder, station, classifier, strategy, predictions, yaws,
-                                object_yaw="later" if touch else None)
+                                object_yaw="later" if touch else None,
+                                yaw_classes=yaw_classes(pose_table, pose_source, pose_config))
     pose = None
     if pose_table is not None:
         from haptic_drake.diagrams.pose import add_pose_classifier
@@ -124,6 +127,9 @@ def build_physics_loop_diagram(
             s.period, s.classify_offset, pose_config)
         if touch:
             builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+        if controller.HasInputPort("object_yaw_belief"):
+            builder.Connect(pose.GetOutputPort("object_yaw_belief"),
+                            controller.GetInputPort("object_yaw_belief"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")

@@ -87,7 +87,8 @@ def build_replay_diagram(
     controller = builder.AddNamedSystem(
         "exploration_controller",
         ExplorationController(strategy, len(recognizer.objects), yaws, predictions,
-                              period=GRASP_PERIOD, offset=0.0),
+                              period=GRASP_PERIOD, offset=0.0,
+                              yaw_classes=yaw_classes(pose_table, pose_source, pose_config)),
     )
     builder.Connect(controller.GetOutputPort("grasp_yaw"), source.GetInputPort("grasp_yaw"))
     builder.Connect(source.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
@@ -104,6 +105,9 @@ def build_replay_diagram(
     yaw_port = pose.GetOutputPort("object_yaw") if pose_source == "touch" else \
         source.GetOutputPort("object_yaw")
     builder.Connect(yaw_port, controller.GetInputPort("object_yaw"))
+    if controller.HasInputPort("object_yaw_belief"):
+        builder.Connect(pose.GetOutputPort("object_yaw_belief"),
+                        controller.GetInputPort("object_yaw_belief"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     return ReplayDiagram(builder.Build(), source, classifier, controller, pose, pose_source)
@@ -172,6 +176,14 @@ class ReplayRunner:
         truth = p.source.GetOutputPort("object_yaw").Eval(p.source.GetMyContextFromRoot(root))[0]
         return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
                            float(truth), p.pose_source)
+
+
+def yaw_classes(table: PoseTable | None, source: str,
+                config: PoseBeliefConfig | None = None) -> int:
+    """How many yaw classes the controller's ``object_yaw_belief`` has: the pose table's
+    with the pose from touch scored over the belief, else 0 (no such port)."""
+    expected = (config or PoseBeliefConfig()).expected
+    return table.num_bins if table is not None and source == "touch" and expected else 0
 
 
 def start_yaw(seed: int) -> float:

@@ -23,6 +23,10 @@ class ExplorationController(LeafSystem):
         object_yaw (1): the object's yaw about the vertical axis in the world (rad), from
             a pose sensor; active strategies turn their relative pose into a hand yaw with
             it. Optional: unconnected means 0 (passive needs no pose).
+        object_yaw_belief (Y): only with ``yaw_classes`` > 0, optional: the most likely
+            object's yaw belief over Y classes (a PoseBeliefClassifier's); when
+            connected, active and infogain score each yaw expected over it
+            (:mod:`haptic_drake.exploration.pose_aware`) instead of using ``object_yaw``.
     Output ports:
         grasp_yaw (1): hand yaw for the next grasp, world frame (rad).
         pose_index (1): the trained pose chosen (index into the ring).
@@ -38,6 +42,7 @@ class ExplorationController(LeafSystem):
     def __init__(
         self, strategy: str, num_objects: int, yaws: np.ndarray | None = None,
         predictions: PosePredictions | None = None, period: float = 1.0, offset: float = 0.0,
+        yaw_classes: int = 0,
     ):
         super().__init__()
         validate_strategy(strategy)
@@ -50,6 +55,8 @@ class ExplorationController(LeafSystem):
             raise ConfigError("exploration needs at least one trained pose")
         self._belief = self.DeclareVectorInputPort("belief", num_objects)
         self._object_yaw = self.DeclareVectorInputPort("object_yaw", 1)
+        self._yaw_belief = (self.DeclareVectorInputPort("object_yaw_belief", yaw_classes)
+                            if yaw_classes > 0 else None)
         self._command = self.DeclareDiscreteState(np.zeros(3))  # [pose, yaw, commanded]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self._visits = self.DeclareDiscreteState(np.zeros(self._yaws.size))
@@ -79,9 +86,17 @@ class ExplorationController(LeafSystem):
         visits = context.get_discrete_state(self._visits).get_value()
         belief = self._belief.Eval(context)
         rng = np.random.default_rng([self.seed(context), int(commanded), 3])
-        k = choose_pose(self._strategy, belief, self._predictions, visits, rng)
-        object_yaw = self._object_yaw.Eval(context)[0] if self._object_yaw.HasValue(context) else 0.0
-        yaw = float(np.mod(self._yaws[k] + object_yaw, 2.0 * np.pi))
+        if (self._yaw_belief is not None and self._yaw_belief.HasValue(context)
+                and self._strategy != "passive" and visits.sum() > 0):
+            from haptic_drake.exploration.pose_aware import choose_under_yaw_belief
+
+            k, yaw = choose_under_yaw_belief(self._strategy, belief, self._predictions, visits,
+                                             rng, self._yaw_belief.Eval(context))
+        else:
+            k = choose_pose(self._strategy, belief, self._predictions, visits, rng)
+            object_yaw = (self._object_yaw.Eval(context)[0]
+                          if self._object_yaw.HasValue(context) else 0.0)
+            yaw = float(np.mod(self._yaws[k] + object_yaw, 2.0 * np.pi))
         new_visits = visits.copy()
         new_visits[k] += 1
         state.set_value(self._command, np.array([k, yaw, commanded + 1]))

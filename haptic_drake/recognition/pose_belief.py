@@ -37,6 +37,10 @@ class PoseBeliefConfig:
     moved: float = 0.0
     """Probability that the object was put down anew (any yaw) between two grasps: 1 when
     a person shuffles it before every grasp."""
+    expected: bool = True
+    """With the pose from touch, active and infogain score each hand yaw expected over
+    the most likely object's yaw belief (``exploration/pose_aware.py``); False: at its
+    most likely yaw only."""
 
     def validate(self) -> None:
         check_fields(self, "pose")
