@@ -56,6 +56,8 @@ SLOW_TESTS = (
     "tests/data/test_measured.py::test_contacts_written_by_the_project_are_identified",
     "tests/data/test_measured.py::test_json_lines_on_standard_input",
     "tests/evaluation/test_protocol.py::test_one_run_at_the_top_beta_equals_a_run_per_beta",
+    "tests/recognition/test_pose.py::test_with_the_sensor_the_pose_belief_changes_no_grasp",
+    "tests/recognition/test_pose.py::test_active_on_the_pose_from_touch_decides_and_knows_the_yaw",
     "tests/evaluation/test_protocol.py::test_the_workers_trials_are_make_replays",
     "tests/evaluation/test_reproduce_output.py::test_ctrl_c_while_a_sweep_writes_leaves_the_folder_as_it_was",
     "tests/evaluation/test_reproduce_output.py::test_ctrl_c_while_writing_leaves_the_earlier_run_intact_and_says_so",

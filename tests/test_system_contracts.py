@@ -177,6 +177,21 @@ def _controller() -> Case:
                 {"belief": ([0.5, 0.5], [0.9, 0.1]), "object_yaw": ([0.0], [0.7])})
 
 
+def _pose_classifier() -> Case:
+    from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier, train_pose_table
+
+    db = two_object_ring()
+    one = FingerContacts(db.position[3].copy(), db.normal[3].copy(), db.force[3].copy(),
+                         db.valid[3].copy())
+    other = FingerContacts(db.position[40].copy(), db.normal[40].copy(), db.force[40].copy(),
+                           db.valid[40].copy())
+    table = train_pose_table(_recognizer(), [db])
+    return Case(functools.partial(PoseBeliefClassifier, _recognizer(), table, None, 1.0, 0.5),
+                {"contacts": (one, other), "grasp_count": ([0.0], [1.0]),
+                 "hand_yaw": ([0.2], [1.5]), "object_belief": ([0.5, 0.5], [0.1, 0.9])},
+                at_rest=True)
+
+
 def _settle_detector() -> Case:
     from haptic_drake.config import SettleConfig
     from haptic_drake.sim.settle import SettleDetector
@@ -193,7 +208,7 @@ CASES: dict[str, Callable[[], Case]] = {
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
     "PPFClassifier": _classifier, "ExplorationController": _controller,
-    "SettleDetector": _settle_detector,
+    "SettleDetector": _settle_detector, "PoseBeliefClassifier": _pose_classifier,
 }
 
 
