@@ -209,7 +209,7 @@ def pose_json(trial: Any) -> dict[str, Any]:
     """The JSON fields of the pose belief: where the yaw came from, the estimate of the
     decided (else most likely) object, its spread and period, the true yaw and the error
     (deg; None where there is none)."""
-    if trial.pose_source is None:
+    if getattr(trial, "pose_source", None) is None:
         return {}
 
     def r(v: Any) -> Any:
@@ -222,7 +222,7 @@ def pose_json(trial: Any) -> dict[str, Any]:
 
 def format_yaw(trial: Any) -> str | None:
     """One line: the yaw estimate beside the decision (None without a pose belief)."""
-    if trial.pose_source is None:
+    if getattr(trial, "pose_source", None) is None:
         return None
     truth = "" if trial.object_yaw_deg is None else f"; true {trial.object_yaw_deg:.1f}"
     if trial.yaw_estimate_deg is None:

@@ -78,7 +78,7 @@ def build_replay_diagram(
     builder = DiagramBuilder()
     source = builder.AddNamedSystem(
         "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4,
-                                            still=pose_table is not None)
+                                            **({"still": True} if pose_table is not None else {}))
     )
     classifier = builder.AddNamedSystem(
         "ppf_classifier",

@@ -29,7 +29,7 @@ def test_answers_the_nearest_relative_yaw_and_counts_grasps():
     db.object_yaw_deg = np.where(db.object_index == 1, 30.0, 0.0)  # 'oval' lies turned
     source = RecordedGraspSource(db)
     names = [source.get_output_port(i).get_name() for i in range(source.num_output_ports())]
-    assert names == ["contacts", "grasp_count", "object_yaw", "row"]
+    assert names == ["contacts", "grasp_count", "object_yaw", "row", "hand_yaw"]
     context = source.CreateDefaultContext()
     with pytest.raises(HapticDrakeError, match="unknown object|no grasps"):
         source.set_object(context, "025_mug")
@@ -120,3 +120,17 @@ def test_the_runner_logs_the_rows_of_the_sources_row_port(monkeypatch):
     result = replay_runner(db).run("mug", seed=0, budget=4)
     assert result.rows == list(ScriptedSource.SCRIPT)
     assert result.poses_deg == pytest.approx(db.yaw_deg[list(ScriptedSource.SCRIPT)])
+
+
+def test_a_still_object_keeps_its_yaw_and_the_hand_goes_to_the_recorded_grasp():
+    db = two_object_ring()
+    db.object_yaw_deg = np.where(db.object_index == 1, 30.0, 0.0)
+    source = RecordedGraspSource(db, still=True)
+    context = source.CreateDefaultContext()
+    source.set_object_index(context, 1)
+    source.set_object_yaw(context, np.radians(100.0))
+    step(source, context, np.radians(100.0 + 94.0))  # relative 94: the 90-degree row
+    row = int(source.GetOutputPort("row").Eval(context)[0])
+    assert db.yaw_deg[row] - db.object_yaw_deg[row] == pytest.approx(90.0)
+    assert np.degrees(source.GetOutputPort("object_yaw").Eval(context)[0]) == pytest.approx(100.0)
+    assert np.degrees(source.GetOutputPort("hand_yaw").Eval(context)[0]) == pytest.approx(-170.0)
