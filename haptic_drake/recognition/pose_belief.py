@@ -49,6 +49,13 @@ class PoseBeliefConfig:
                               f"got {self.evidence}, {self.drift_deg}, {self.moved}")
 
 
+LOG_FLOOR = -300.0
+BELIEF_FLOOR = 1e-150
+"""Floors of a grasp's relative log-likelihood and of every belief entry: far below
+anything that matters, and they keep the products off subnormal doubles (which cost 100x
+per operation and made one update in ten take 15 ms)."""
+
+
 def wrap_pi(a: np.ndarray | float) -> np.ndarray:
     """Angles to [-pi, pi)."""
     return np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
@@ -108,11 +115,11 @@ def update(belief: np.ndarray, table: PoseTable, keys: np.ndarray, hand_yaw: flo
     if keys.size == 0:
         return belief
     log_l = config.evidence * grasp_log_likelihood(table, keys, hand_yaw)
-    posterior = belief * np.exp(log_l - log_l.max())
+    posterior = belief * np.exp(np.maximum(log_l - log_l.max(), LOG_FLOOR))
     total = posterior.sum()
     if not np.isfinite(total) or total <= 0:
         return belief
-    return posterior / total
+    return np.maximum(posterior / total, BELIEF_FLOOR)
 
 
 def yaw_estimates(belief: np.ndarray, table: PoseTable) -> tuple[np.ndarray, np.ndarray]:
