@@ -45,6 +45,7 @@ SLOW_TESTS = (
     "tests/cli/test_identify.py::test_every_method_strategy_likelihood_on_held_out_grasps",
     "tests/cli/test_identify.py::test_json_contract_on_default_training",
     "tests/cli/test_identify.py::test_same_seed_same_output",
+    "tests/cli/test_identify.py::test_the_yaw_from_touch_in_json_and_in_the_table",
     "tests/cli/test_objects_cli.py::test_check_finds_an_object_that_does_not_stand",
     "tests/cli/test_write_failures.py::test_ctrl_c_at_the_start_of_the_render_stops_it_with_no_picture",
     "tests/cli/test_write_failures.py::test_db_info_into_a_pipe_that_closed_exits_quietly",

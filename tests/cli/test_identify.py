@@ -118,3 +118,15 @@ def test_test_objects_the_training_lacks_are_refused(capsys, tmp_path):
     assert main(["identify", "--object", "mug", "--train", str(tmp_path / "two.npz"),
                  "--replay", RING]) == 2
     assert "objects the training lacks: 024_bowl" in capsys.readouterr().err
+
+
+def test_the_yaw_from_touch_in_json_and_in_the_table(capsys):
+    code, out = run_json(capsys, "--object", "foam_brick", "--exploration", "active",
+                         "--pose-source", "touch", "--train", RING, "--replay", HELDOUT,
+                         "--seed", "1")
+    assert code == 0 and out["correct"] and out["pose_source"] == "touch"
+    assert out["yaw_period_deg"] == pytest.approx(90.0)  # found from the ring's grasps
+    assert 0.0 <= out["yaw_estimate_deg"] < 90.0 and out["yaw_error_deg"] < 10.0
+    assert main(["identify", "--object", "bowl", "--train", RING, "--seed", "1"]) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    assert last.startswith("yaw: none (one yaw class") and "pose from sensor" in last

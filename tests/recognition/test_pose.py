@@ -190,3 +190,19 @@ def test_active_on_the_pose_from_touch_decides_and_knows_the_yaw(ring):
         assert trial.correct and trial.pose_source == "touch"
         errors.append(trial.yaw_error_deg)
     assert np.median(errors) < 5.0
+
+
+def test_the_protocol_reports_the_yaw_error_per_cell_and_object():
+    from haptic_drake.evaluation.protocol import Cell, TrialRecord
+    from haptic_drake.evaluation.run import Options, canonical_command
+    from haptic_drake.recognition.pose_stats import yaw_error_summary
+
+    cell = Cell("PN", "active", "votes")
+    records = [TrialRecord(cell, RAMP, s, 3, (1,), (RAMP,), e)
+               for s, e in enumerate((1.0, 2.0, 3.0, None))]
+    records.append(TrialRecord(cell, ROUND, 0, 2, (1,), (ROUND,), None))
+    summary = yaw_error_summary(records, [cell], [RAMP, ROUND])
+    assert summary[cell.label][RAMP] == {"trials": 3, "median": 2.0, "p90": 2.8}
+    assert ROUND not in summary[cell.label] and summary[cell.label]["all"]["trials"] == 3
+    assert canonical_command(Options(pose_source="touch")).endswith("--pose-source touch")
+    assert "--pose-source" not in canonical_command(Options())
