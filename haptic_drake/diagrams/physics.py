@@ -127,9 +127,9 @@ def build_physics_loop_diagram(
             s.period, s.classify_offset, pose_config)
         if touch:
             builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
-        if controller.HasInputPort("object_yaw_belief"):
-            builder.Connect(pose.GetOutputPort("object_yaw_belief"),
-                            controller.GetInputPort("object_yaw_belief"))
+        if controller.HasInputPort("pose_belief"):
+            builder.Connect(pose.GetOutputPort("pose_belief"),
+                            controller.GetInputPort("pose_belief"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")

@@ -105,9 +105,9 @@ def build_replay_diagram(
     yaw_port = pose.GetOutputPort("object_yaw") if pose_source == "touch" else \
         source.GetOutputPort("object_yaw")
     builder.Connect(yaw_port, controller.GetInputPort("object_yaw"))
-    if controller.HasInputPort("object_yaw_belief"):
-        builder.Connect(pose.GetOutputPort("object_yaw_belief"),
-                        controller.GetInputPort("object_yaw_belief"))
+    if controller.HasInputPort("pose_belief"):
+        builder.Connect(pose.GetOutputPort("pose_belief"),
+                        controller.GetInputPort("pose_belief"))
     for port in ("belief", "decision", "confidence"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     return ReplayDiagram(builder.Build(), source, classifier, controller, pose, pose_source)
@@ -180,7 +180,7 @@ class ReplayRunner:
 
 def yaw_classes(table: PoseTable | None, source: str,
                 config: PoseBeliefConfig | None = None) -> int:
-    """How many yaw classes the controller's ``object_yaw_belief`` has: the pose table's
+    """How many yaw classes the controller's ``pose_belief`` has: the pose table's
     with the pose from touch scored over the belief, else 0 (no such port)."""
     expected = (config or PoseBeliefConfig()).expected
     return table.num_bins if table is not None and source == "touch" and expected else 0

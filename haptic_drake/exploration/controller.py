@@ -23,9 +23,9 @@ class ExplorationController(LeafSystem):
         object_yaw (1): the object's yaw about the vertical axis in the world (rad), from
             a pose sensor; active strategies turn their relative pose into a hand yaw with
             it. Optional: unconnected means 0 (passive needs no pose).
-        object_yaw_belief (Y): only with ``yaw_classes`` > 0, optional: the most likely
-            object's yaw belief over Y classes (a PoseBeliefClassifier's); when
-            connected, active and infogain score each yaw expected over it
+        pose_belief (M * Y): only with ``yaw_classes`` Y > 0, optional: the belief over
+            (object, object yaw class) (a PoseBeliefClassifier's); when connected, active
+            and infogain score each hand yaw expected over it
             (:mod:`haptic_drake.exploration.pose_aware`) instead of using ``object_yaw``.
     Output ports:
         grasp_yaw (1): hand yaw for the next grasp, world frame (rad).
@@ -55,8 +55,8 @@ class ExplorationController(LeafSystem):
             raise ConfigError("exploration needs at least one trained pose")
         self._belief = self.DeclareVectorInputPort("belief", num_objects)
         self._object_yaw = self.DeclareVectorInputPort("object_yaw", 1)
-        self._yaw_belief = (self.DeclareVectorInputPort("object_yaw_belief", yaw_classes)
-                            if yaw_classes > 0 else None)
+        self._pose_belief = (self.DeclareVectorInputPort("pose_belief", num_objects * yaw_classes)
+                             if yaw_classes > 0 else None)
         self._command = self.DeclareDiscreteState(np.zeros(3))  # [pose, yaw, commanded]
         self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))
         self._visits = self.DeclareDiscreteState(np.zeros(self._yaws.size))
@@ -86,12 +86,13 @@ class ExplorationController(LeafSystem):
         visits = context.get_discrete_state(self._visits).get_value()
         belief = self._belief.Eval(context)
         rng = np.random.default_rng([self.seed(context), int(commanded), 3])
-        if (self._yaw_belief is not None and self._yaw_belief.HasValue(context)
+        if (self._pose_belief is not None and self._pose_belief.HasValue(context)
                 and self._strategy != "passive" and visits.sum() > 0):
-            from haptic_drake.exploration.pose_aware import choose_under_yaw_belief
+            from haptic_drake.exploration.pose_aware import choose_under_pose_belief
 
-            k, yaw = choose_under_yaw_belief(self._strategy, belief, self._predictions, visits,
-                                             rng, self._yaw_belief.Eval(context))
+            joint = self._pose_belief.Eval(context).reshape(belief.size, -1)
+            k, yaw = choose_under_pose_belief(self._strategy, belief, self._predictions, visits,
+                                              rng, joint)
         else:
             k = choose_pose(self._strategy, belief, self._predictions, visits, rng)
             object_yaw = (self._object_yaw.Eval(context)[0]

@@ -1,38 +1,30 @@
-"""Active strategies on a yaw belief instead of a yaw (the pose from touch).
+"""Active strategies on a pose belief instead of a yaw (the pose from touch).
 
 With a pose sensor the hand yaw of trained pose phi is phi + theta. With only a belief
-q(theta) over the object's yaw (the PoseBeliefClassifier's ``object_yaw_belief`` of the
-most likely object), a hand yaw psi lands at relative yaw psi - theta with probability
-q(theta), so each candidate psi is scored by the strategy's score expected over q:
+over (object h, object yaw theta) (the PoseBeliefClassifier's ``pose_belief``), a hand
+yaw psi lands at relative yaw psi - theta with the belief's probability, so each
+candidate psi is scored by the strategy's score expected over that belief:
 
-    E(psi) = sum_t q(theta_t) score(psi - theta_t)
+- ``active`` (the paper's rule: confirm the leading hypothesis o'):
+  ``E(psi) = sum_t q_o'(theta_t) [P(Z_o'(psi - theta_t)|o') - P(Z_o'(psi - theta_t)|o'')]``
+  with q_o' the yaw belief of o';
+- ``infogain``: the expected entropy of the object posterior after the grasp, over every
+  hypothesis and its own yaw belief: ``sum_h b_h sum_t q_h(theta_t) H_h(psi - theta_t)``,
+  H_h(phi) the entropy after h's predicted grasp at phi.
 
-(score: the active rule's P(Z|o') - P(Z|o''), or infogain's negative expected entropy,
-at the ring pose nearest psi - theta_t). The candidates are the ring poses laid on the
-most likely yaw (psi_j = theta_MAP + phi_j), so that the no-pose-twice guard keeps
-counting ring poses; with a sharp belief this is the MAP rule exactly.
+Each relative yaw is taken at the nearest ring pose. The candidates are the ring poses
+laid on o''s most likely yaw (psi_j = theta_MAP + phi_j), so that the no-pose-twice guard
+keeps counting ring poses; with a sharp belief this is the rule on the MAP yaw exactly.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from haptic_drake.exploration.strategies import (
-    PosePredictions,
-    _best,
-    candidates,
-    expected_entropy,
-)
+from haptic_drake.exploration.strategies import PosePredictions, _best, candidates
 
-
-def pose_scores(strategy: str, belief: np.ndarray, predictions: PosePredictions) -> np.ndarray:
-    """(L,) the strategy's score of each ring pose (higher is better), as its rule has it."""
-    belief = np.asarray(belief, dtype=float)
-    L = predictions.likelihood
-    if strategy == "active":
-        top, second = np.argsort(-belief, kind="stable")[:2]
-        return L[:, top, top] - L[:, top, second]
-    return -expected_entropy(belief, L)
+MIN_WEIGHT = 1e-6
+"""Hypotheses and yaws below this share of the largest are left out of the expectation."""
 
 
 def nearest_pose(yaws: np.ndarray, relative: np.ndarray) -> np.ndarray:
@@ -47,20 +39,47 @@ def nearest_pose(yaws: np.ndarray, relative: np.ndarray) -> np.ndarray:
     return order[np.where(d_hi <= d_lo, hi, lo)]
 
 
-def choose_under_yaw_belief(
+def entropy_after(belief: np.ndarray, likelihood: np.ndarray) -> np.ndarray:
+    """(L, M) entropy of the object posterior after hypothesis h's grasp at pose phi."""
+    posterior = belief[None, None, :] * likelihood  # (L, h, o)
+    posterior /= posterior.sum(axis=2, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return -np.nansum(np.where(posterior > 0, posterior * np.log(posterior), 0.0), axis=2)
+
+
+def _expected(score: np.ndarray, yaws: np.ndarray, theta: np.ndarray, theta_map: float,
+              q: np.ndarray) -> np.ndarray:
+    """(L,) sum_t q_t score(nearest(psi_j - theta_t)) for psi_j = theta_map + phi_j."""
+    q = q / q.sum()
+    keep = q > MIN_WEIGHT * q.max()
+    rel = yaws[:, None] + theta_map - theta[None, keep]
+    return score[nearest_pose(yaws, rel)] @ (q[keep] / q[keep].sum())
+
+
+def choose_under_pose_belief(
     strategy: str, belief: np.ndarray, predictions: PosePredictions, visits: np.ndarray,
-    rng: np.random.Generator, yaw_belief: np.ndarray,
+    rng: np.random.Generator, pose_belief: np.ndarray,
 ) -> tuple[int, float]:
     """``(ring pose index, hand yaw rad)`` of the next grasp: the allowed candidate with
-    the largest score expected over ``yaw_belief`` (Y, over yaws 2 pi t / Y)."""
-    q = np.asarray(yaw_belief, dtype=float)
-    q = q / q.sum() if q.sum() > 0 else np.full(q.size, 1.0 / q.size)
-    theta = 2.0 * np.pi * np.arange(q.size) / q.size
-    theta_map = theta[int(np.argmax(q))]
-    yaws = predictions.yaws
-    score = pose_scores(strategy, belief, predictions)
-    keep = q > 1e-6 * q.max()  # the yaws that matter
-    rel = yaws[:, None] + theta_map - theta[None, keep]
-    expected = score[nearest_pose(yaws, rel)] @ (q[keep] / q[keep].sum())
+    the best score expected over ``pose_belief`` (M, Y over yaws 2 pi t / Y); ``belief``
+    (M) is the classifier's, which names o', o'' and weighs the hypotheses."""
+    belief = np.asarray(belief, dtype=float)
+    joint = np.asarray(pose_belief, dtype=float)
+    Y = joint.shape[1]
+    theta = 2.0 * np.pi * np.arange(Y) / Y
+    conditional = joint / np.maximum(joint.sum(axis=1, keepdims=True), 1e-300)
+    top, second = np.argsort(-belief, kind="stable")[:2]
+    theta_map = theta[int(np.argmax(conditional[top]))]
+    yaws, L = predictions.yaws, predictions.likelihood
+    if strategy == "active":
+        expected = _expected(L[:, top, top] - L[:, top, second], yaws, theta, theta_map,
+                             conditional[top])
+    else:
+        entropy = entropy_after(belief, L)
+        expected = np.zeros(yaws.size)
+        weights = belief / belief.sum()
+        for h in np.flatnonzero(weights > MIN_WEIGHT * weights.max()):
+            expected -= weights[h] * _expected(entropy[:, h], yaws, theta, theta_map,
+                                               conditional[h])
     k = _best(expected, candidates(visits), rng)
     return k, float(np.mod(theta_map + yaws[k], 2.0 * np.pi))

@@ -78,8 +78,8 @@ class PoseBeliefClassifier(LeafSystem):
             (rad, modulo the period); NaN where the estimate is.
         object_yaw (1): the estimate of the most likely object (0 where it has none), for
             the ExplorationController's ``object_yaw``.
-        object_yaw_belief (Y): that object's yaw belief over the Y yaw classes (yaw
-            2 pi t / Y), for the ExplorationController's ``object_yaw_belief``.
+        pose_belief (M * Y): the belief over (object, yaw class t: yaw 2 pi t / Y),
+            row-major, for the ExplorationController's ``pose_belief``.
         grasps_used (1): grasps the belief has consumed.
     State (discrete): the belief (M * Y, row-major over objects then yaw classes);
         [grasps consumed].
@@ -117,9 +117,7 @@ class PoseBeliefClassifier(LeafSystem):
         self.DeclareVectorOutputPort(
             "object_yaw", 1, self._calc_object_yaw,
             prerequisites_of_calc={*deps, self._object_belief.ticket()})
-        self.DeclareVectorOutputPort(
-            "object_yaw_belief", Y, self._calc_yaw_belief,
-            prerequisites_of_calc={*deps, self._object_belief.ticket()})
+        self.DeclareStateOutputPort("pose_belief", self._belief)
         self.DeclareVectorOutputPort(
             "grasps_used", 1, lambda c, out: out.SetAtIndex(0, self.grasps_used(c)),
             prerequisites_of_calc={self.discrete_state_ticket(self._counters)})
@@ -189,11 +187,6 @@ class PoseBeliefClassifier(LeafSystem):
         if self._object_belief.HasValue(context):
             return int(np.argmax(self._object_belief.Eval(context)))
         return int(np.argmax(self.joint_belief(context).sum(axis=1)))
-
-    def _calc_yaw_belief(self, context: Context, output: BasicVector) -> None:
-        row = self.joint_belief(context)[self._most_likely(context)]
-        total = row.sum()
-        output.SetFromVector(row / total if total > 0 else np.full(row.size, 1.0 / row.size))
 
     def _calc_object_yaw(self, context: Context, output: BasicVector) -> None:
         best = self._most_likely(context)

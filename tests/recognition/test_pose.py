@@ -127,7 +127,7 @@ def test_the_system_updates_once_per_grasp_and_names_its_ports(ring, trained):
     system = PoseBeliefClassifier(recognizer, table, poll_period=1.0, poll_offset=0.5)
     names = [system.get_output_port(i).get_name() for i in range(system.num_output_ports())]
     assert names == ["belief", "object_yaw_estimate", "object_yaw_spread", "object_yaw",
-                     "object_yaw_belief", "grasps_used"]
+                     "pose_belief", "grasps_used"]
     context = system.CreateDefaultContext()
     k = ring.objects.index(RAMP)
     row = int(np.flatnonzero(ring.object_index == k)[6])  # relative 30 deg
@@ -145,8 +145,8 @@ def test_the_system_updates_once_per_grasp_and_names_its_ports(ring, trained):
     assert np.isnan(estimate[0]) and np.degrees(estimate[k]) == pytest.approx(20.0, abs=5.0)
     system.GetInputPort("object_belief").FixValue(context, [0.1, 0.1, 0.8])
     assert system.GetOutputPort("object_yaw").Eval(context)[0] == pytest.approx(estimate[k])
-    yaw_belief = system.GetOutputPort("object_yaw_belief").Eval(context)
-    assert yaw_belief.shape == (YAWS,) and yaw_belief.sum() == pytest.approx(1.0)
+    joint = system.GetOutputPort("pose_belief").Eval(context)
+    assert joint.shape == (3 * YAWS,) and joint.sum() == pytest.approx(1.0)
     count.FixValue(context, [3.0])
     with pytest.raises(GraspCountError, match="grow by one"):
         system.CalcForcedDiscreteVariableUpdate(context, system.AllocateDiscreteVariables())
@@ -183,7 +183,7 @@ def test_active_on_the_pose_from_touch_decides_and_knows_the_yaw(ring):
     from haptic_drake.diagrams.replay import make_replay
 
     runner = make_replay([ring], _held_out(), strategy="active", pose_source="touch").runner
-    assert runner.parts.controller.HasInputPort("object_yaw_belief")
+    assert runner.parts.controller.HasInputPort("pose_belief")
     errors = []
     for seed in range(4):
         trial = runner.run(RAMP, seed=seed)
