@@ -97,6 +97,8 @@ def main() -> None:
             "command": "python benchmarks/bench_pose_physics.py " + " ".join(
                 [f"--objects {' '.join(args.objects)}", f"--seeds {args.seeds}",
                  f"--budget {args.budget}", f"--between {' '.join(args.between)}",
+                 f"--sources {' '.join(args.sources)}",
+                 f"--strategies {' '.join(args.strategies)}",
                  *[f"--train {p}" for p in (args.train or [])]]),
             "train": [str(Path(p).name) for p in train], "cells": cells, "trials": trials},
             indent=1) + "\n")
