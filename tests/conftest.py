@@ -69,6 +69,7 @@ SLOW_TESTS = (
     "tests/sim/test_hand.py::test_torque_switch_targets_always_within_joint_limits",
     "tests/sim/test_hand.py::test_user_built_diagram_grasps_a_box",
     "tests/sim/test_physics_loop.py::test_closed_loop_identifies_the_foam_brick",
+    "tests/sim/test_physics_loop.py::test_with_the_pose_from_touch_the_loop_has_no_pose_sensor",
     "tests/sim/test_physics_loop.py::test_keep_leaves_the_object_where_the_grasp_put_it",
     "tests/sim/test_physics_loop.py::test_identify_physics_json_and_picture",
     "tests/sim/test_physics_loop.py::test_physics_with_reset_is_the_replay_of_the_ring",

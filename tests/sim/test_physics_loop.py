@@ -282,3 +282,23 @@ def test_identify_physics_json_and_picture(tmp_path, capsys):
 def test_identify_physics_bad_flags(capsys, args, message):
     assert main(["identify", "--object", "mug", *args]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_with_the_pose_from_touch_the_loop_has_no_pose_sensor():
+    """The object's yaw comes from the PoseBeliefClassifier: the station has no
+    ObjectYawSensor and no object_yaw port; two grasps of active exploration run on it."""
+    from haptic_drake.diagrams.training import train_recognition
+    from haptic_drake.recognition.pose_classifier import train_pose_table
+
+    ring = load(RING, check=False)
+    recognizer, predictions, yaws = train_recognition([ring], RecognitionConfig(), "active")
+    parts = build_physics_loop_diagram(
+        recognizer, BRICK, "active", predictions, SURE, yaws,
+        pose_table=train_pose_table(recognizer, [ring]), pose_source="touch")
+    names = {s.get_name() for s in parts.station.GetSystems()}
+    assert "object_yaw_sensor" not in names and parts.yaw_sensor is None
+    assert not parts.station.HasOutputPort("object_yaw")
+    trial = PhysicsLoopRunner(parts).run(seed=1, budget=2, between="keep")
+    assert trial.grasps == 2 and trial.pose_source == "touch"
+    assert trial.yaw_period_deg == pytest.approx(90.0)  # the brick's square, from the ring
+    assert 0.0 <= trial.yaw_estimate_deg < 90.0 and trial.object_yaw_deg is not None
