@@ -27,6 +27,7 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.recognition.classifier import DEFAULT_POLL_PERIOD, GraspCountError
 from haptic_drake.recognition.pose_belief import (
     PoseBeliefConfig,
+    predict,
     uniform_belief,
     update,
     yaw_estimates,
@@ -76,10 +77,13 @@ class PoseBeliefClassifier(LeafSystem):
             period)); NaN for an object with one yaw class (a ball, a can).
         object_yaw_spread (M): per object the circular standard deviation of its yaw
             (rad, modulo the period); NaN where the estimate is.
-        object_yaw (1): the estimate of the most likely object (0 where it has none), for
-            the ExplorationController's ``object_yaw``.
-        pose_belief (M * Y): the belief over (object, yaw class t: yaw 2 pi t / Y),
-            row-major, for the ExplorationController's ``pose_belief``.
+        object_yaw (1): for the next grasp, the estimate of the most likely object (0
+            where it has none), for the ExplorationController's ``object_yaw``.
+        pose_belief (M * Y): for the next grasp, the belief over (object, yaw class t:
+            yaw 2 pi t / Y), row-major, for the ExplorationController's ``pose_belief``.
+        Both "for the next grasp": the belief carried over the motion between grasps
+        (``drift_deg``, ``moved``: with ``moved`` 1 the yaw is unknown again), where the
+        estimate and spread ports say where the object lay at the last grasp.
         grasps_used (1): grasps the belief has consumed.
     State (discrete): the belief (M * Y, row-major over objects then yaw classes);
         [grasps consumed].
@@ -116,8 +120,11 @@ class PoseBeliefClassifier(LeafSystem):
                                      prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort(
             "object_yaw", 1, self._calc_object_yaw,
-            prerequisites_of_calc={*deps, self._object_belief.ticket()})
-        self.DeclareStateOutputPort("pose_belief", self._belief)
+            prerequisites_of_calc={*deps, self.discrete_state_ticket(self._counters),
+                                   self._object_belief.ticket()})
+        counted = {*deps, self.discrete_state_ticket(self._counters)}
+        self.DeclareVectorOutputPort("pose_belief", M * Y, self._calc_next_belief,
+                                     prerequisites_of_calc=counted)
         self.DeclareVectorOutputPort(
             "grasps_used", 1, lambda c, out: out.SetAtIndex(0, self.grasps_used(c)),
             prerequisites_of_calc={self.discrete_state_ticket(self._counters)})
@@ -148,6 +155,11 @@ class PoseBeliefClassifier(LeafSystem):
 
     def grasps_used(self, context: Context) -> int:
         return int(context.get_discrete_state(self._counters).get_value()[0])
+
+    def next_belief(self, context: Context) -> np.ndarray:
+        """(M, Y) the belief before the next grasp (carried over the motion model)."""
+        belief = self.joint_belief(context)
+        return predict(belief, self._table, self._config) if self.grasps_used(context) else belief
 
     def estimates(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """(estimate (M,), spread (M,)) rad, as the output ports give them."""
@@ -188,7 +200,10 @@ class PoseBeliefClassifier(LeafSystem):
             return int(np.argmax(self._object_belief.Eval(context)))
         return int(np.argmax(self.joint_belief(context).sum(axis=1)))
 
+    def _calc_next_belief(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.next_belief(context).ravel())
+
     def _calc_object_yaw(self, context: Context, output: BasicVector) -> None:
         best = self._most_likely(context)
-        estimate = self.estimates(context)[0][best]
+        estimate = yaw_estimates(self.next_belief(context), self._table)[0][best]
         output.SetAtIndex(0, 0.0 if np.isnan(estimate) else float(estimate))
