@@ -11,6 +11,7 @@ ExplorationController's ``object_yaw`` input (``--pose-source touch``).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -81,9 +82,10 @@ class PoseBeliefClassifier(LeafSystem):
             where it has none), for the ExplorationController's ``object_yaw``.
         pose_belief (M * Y): for the next grasp, the belief over (object, yaw class t:
             yaw 2 pi t / Y), row-major, for the ExplorationController's ``pose_belief``.
-        Both "for the next grasp": the belief carried over the motion between grasps
-        (``drift_deg``, ``moved``: with ``moved`` 1 the yaw is unknown again), where the
-        estimate and spread ports say where the object lay at the last grasp.
+        Both "for the next grasp": the belief mixed with a uniform yaw by ``moved`` (with
+        ``moved`` 1 the yaw is unknown again; the 1-degree drift is left out, below what
+        the choice of a ring pose resolves), where the estimate and spread ports say where
+        the object lay at the last grasp.
         grasps_used (1): grasps the belief has consumed.
     State (discrete): the belief (M * Y, row-major over objects then yaw classes);
         [grasps consumed].
@@ -157,9 +159,11 @@ class PoseBeliefClassifier(LeafSystem):
         return int(context.get_discrete_state(self._counters).get_value()[0])
 
     def next_belief(self, context: Context) -> np.ndarray:
-        """(M, Y) the belief before the next grasp (carried over the motion model)."""
+        """(M, Y) the belief before the next grasp: mixed with a uniform yaw by ``moved``."""
         belief = self.joint_belief(context)
-        return predict(belief, self._table, self._config) if self.grasps_used(context) else belief
+        if self._config.moved <= 0 or not self.grasps_used(context):
+            return belief
+        return predict(belief, self._table, replace(self._config, drift_deg=0.0))
 
     def estimates(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """(estimate (M,), spread (M,)) rad, as the output ports give them."""

@@ -50,7 +50,8 @@ def test_a_committed_run_is_reproduced_by_rerunning_a_slice(run):
     cell = Cell(*SLICE.split("+"))
     spec = ProtocolSpec(tuple(_ref(e) for e in p["train"]), _ref(p["test"]), (obj,),
                         tuple(p["known_objects"]), (cell,), config, p["trials_per_object"],
-                        p["seeds"][0], p["budget"], tuple(p["thresholds"]), p["train_seed"])
+                        p["seeds"][0], p["budget"], tuple(p["thresholds"]), p["train_seed"],
+                        summary.get("pose", {}).get("source"))  # --pose-source runs
     assert spec.seeds == p["seeds"]
     assert spec.config(cell) == config  # the recorded config is what the spec runs
     (result,) = run_specs([spec], progress=False)
