@@ -226,7 +226,8 @@ def format_yaw(trial: Any) -> str | None:
         return None
     truth = "" if trial.object_yaw_deg is None else f"; true {trial.object_yaw_deg:.1f}"
     if trial.yaw_estimate_deg is None:
-        return f"yaw: none (one yaw class: its yaw means nothing{truth}; pose from {trial.pose_source})"
+        return (f"yaw: none (one yaw class: its yaw means nothing{truth}; "
+                f"pose from {trial.pose_source})")
     period = "" if trial.yaw_period_deg >= 360 else f", modulo {trial.yaw_period_deg:g}"
     error = "" if trial.yaw_error_deg is None else f", error {trial.yaw_error_deg:.1f}"
     return (f"yaw: {trial.yaw_estimate_deg:.1f} deg +- {trial.yaw_spread_deg:.1f}{period}"
