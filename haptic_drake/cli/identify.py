@@ -18,6 +18,9 @@ from haptic_drake.sim.placement import BETWEEN
 REPLAY_BUDGET, PHYSICS_BUDGET = 500, 30
 EXIT_UNKNOWN = 3
 """Exit status of a run that decided "unknown" (the reject option, ``--reject``)."""
+DEFAULT_POSE_SOURCE = "sensor"
+"""Where active and infogain take the object's yaw from unless --pose-source says
+(docs/recognition.md, "Pose from touch", has the measurement)."""
 
 _EPILOG = """\
 examples:
@@ -86,6 +89,11 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="train without this object (repeatable): presented, it is an "
                    "unknown object; the replayed grasps still come from the databases "
                    "that hold it")
+    p.add_argument("--pose-source", choices=("touch", "sensor"), default=None,
+                   help="where active and infogain take the object's yaw from: the pose "
+                   "belief from touch (with --physics: no pose sensor in the loop), or a "
+                   f"pose sensor (default {DEFAULT_POSE_SOURCE}); the yaw estimate is "
+                   "printed either way")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--scenario", type=Path, metavar="YAML",
                    help="a whole run in one file (object, grasp physics and cycle, loop "
@@ -196,6 +204,7 @@ def run_identify(args: argparse.Namespace) -> int:
         seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
         note=_stderr_line("note"), recognition=scenario.recognition,
         leave_out=args.leave_out or (),
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
     )
     if args.json:
         print(json.dumps({
@@ -208,7 +217,7 @@ def run_identify(args: argparse.Namespace) -> int:
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "actions": trial.actions, "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
-            "model_mismatch": setup.model_mismatch,
+            "model_mismatch": setup.model_mismatch, **pose_json(trial),
         }, indent=2))
     else:
         print(format_trial(trial, setup.threshold))
@@ -232,6 +241,35 @@ def exit_status(trial: Any) -> int:
     if trial.unknown:
         return EXIT_UNKNOWN
     return 0 if trial.decided else 1
+
+
+def pose_json(trial: Any) -> dict[str, Any]:
+    """The JSON fields of the pose belief: where the yaw came from, the estimate of the
+    decided (else most likely) object, its spread and period, the true yaw and the error
+    (deg; None where there is none)."""
+    if getattr(trial, "pose_source", None) is None:
+        return {}
+
+    def r(v: Any) -> Any:
+        return None if v is None else round(v, 4)
+
+    return {"pose_source": trial.pose_source, "yaw_estimate_deg": r(trial.yaw_estimate_deg),
+            "yaw_spread_deg": r(trial.yaw_spread_deg), "yaw_period_deg": r(trial.yaw_period_deg),
+            "object_yaw_deg": r(trial.object_yaw_deg), "yaw_error_deg": r(trial.yaw_error_deg)}
+
+
+def format_yaw(trial: Any) -> str | None:
+    """One line: the yaw estimate beside the decision (None without a pose belief)."""
+    if getattr(trial, "pose_source", None) is None:
+        return None
+    truth = "" if trial.object_yaw_deg is None else f"; true {trial.object_yaw_deg:.1f}"
+    if trial.yaw_estimate_deg is None:
+        return (f"yaw: none (one yaw class: its yaw means nothing{truth}; "
+                f"pose from {trial.pose_source})")
+    period = "" if trial.yaw_period_deg >= 360 else f", modulo {trial.yaw_period_deg:g}"
+    error = "" if trial.yaw_error_deg is None else f", error {trial.yaw_error_deg:.1f}"
+    return (f"yaw: {trial.yaw_estimate_deg:.1f} deg +- {trial.yaw_spread_deg:.1f}{period}"
+            f"{truth}{error}; pose from {trial.pose_source}")
 
 
 def _stderr_line(kind: str) -> Any:
@@ -280,6 +318,9 @@ def format_trial(trial: Any, threshold: float) -> str:
                      f"(belief > {threshold:g}; {verdict})")
     else:
         lines.append(f"no decision: no belief passed {threshold:g} in {trial.grasps} grasps")
+    yaw = format_yaw(trial)
+    if yaw is not None:
+        lines.append(yaw)
     return "\n".join(lines)
 
 
@@ -312,6 +353,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
         note=_stderr_line("warning"), recognition=scenario.recognition,
         grasp_config=scenario.grasp, loop=scenario.loop, leave_out=args.leave_out or (),
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
     )
     if args.json:
         print(json.dumps({
@@ -328,7 +370,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],
                               "rpy_deg": [round(v, 4) for v in pose[3:]]}
                              for pose in trial.object_poses],
-            "wall_times_s": [round(w, 4) for w in trial.wall_times_s],
+            "wall_times_s": [round(w, 4) for w in trial.wall_times_s], **pose_json(trial),
         }, indent=2))
     else:
         print(format_physics_trial(trial, setup.threshold))

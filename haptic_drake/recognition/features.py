@@ -27,7 +27,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from haptic_drake.recognition.config import FAMILIES, METHODS, FeatureConfig, NoiseConfig
+from haptic_drake.recognition.config import (
+    FAMILIES,
+    HAND_FAMILIES,
+    METHODS,
+    FeatureConfig,
+    NoiseConfig,
+    method_families,
+)
 
 PAIRS: tuple[tuple[int, int], ...] = ((0, 1), (0, 2), (1, 2))
 """Finger pairs (i, j), i < j, with d = m_j - m_i: F1-F2, F1-F3, F2-F3."""
@@ -237,3 +244,20 @@ def grasp_keys(
             | _bins(a12, step, _ANGLE_BITS)
         )
         return keys, ok
+
+
+def contact_family_keys(
+    position: np.ndarray, normal: np.ndarray, valid: np.ndarray, config: FeatureConfig,
+    action: np.ndarray | int = 0,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``(keys, usable)`` of every contact family of ``config.method`` in turn (its hand
+    families have no contact keys), tagged with the grasps' ``action`` (an int, or an
+    array broadcasting against the keys): the one key function of a live grasp
+    (:meth:`~haptic_drake.recognition.recognizer.Recognizer.sample_keys`) and of a
+    training row (the pose tables), so that both key alike."""
+    found = []
+    for family in method_families(config.method):
+        if family not in HAND_FAMILIES:
+            keys, usable = grasp_keys(position, normal, valid, config, family)
+            found.append((with_action(keys, action), usable))
+    return found

@@ -17,6 +17,7 @@ from haptic_drake.contact_types import FINGER_NAMES, FingerContacts, HandReading
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import HAND_FAMILIES, RecognitionConfig, method_families
 from haptic_drake.recognition.features import (
+    contact_family_keys,
     grasp_keys,
     hand_keys,
     sample_noisy_contacts,
@@ -103,11 +104,8 @@ class Recognizer:
         IV-C), every contact family of the method in turn, tagged with ``action``."""
         p, n = sample_noisy_contacts(position, normal, self.config.noise, rng)
         v = np.broadcast_to(np.asarray(valid, dtype=bool), p.shape[:-1])
-        found = []
-        for family in self.families:
-            if family not in HAND_FAMILIES:
-                keys, usable = grasp_keys(p, n, v, self.config.features, family)
-                found.append(with_action(keys[usable], action))
+        found = [keys[usable] for keys, usable in
+                 contact_family_keys(p, n, v, self.config.features, action)]
         if not found:
             return np.zeros(0, dtype=np.int64)
         return found[0] if len(found) == 1 else np.concatenate(found)
