@@ -47,3 +47,16 @@ def test_a_spread_belief_picks_the_yaw_that_separates_at_most_of_its_yaws():
 def test_nearest_pose_wraps_round_the_circle():
     yaws = np.radians([0.0, 90.0, 180.0, 270.0])
     assert nearest_pose(yaws, np.radians([359.0, 44.0, 46.0, -100.0])).tolist() == [0, 0, 1, 3]
+
+
+def test_with_two_actions_each_actions_ring_is_scored_and_the_best_of_any_chosen():
+    """(yaw, action) candidates, action-major: only action 1 at 90 deg separates; under
+    a sharp belief at class 2 the choice is that candidate, laid on the object's yaw."""
+    lik = np.full((2 * Y, 2, 2), 0.5)
+    lik[Y + 2] = [[0.95, 0.05], [0.05, 0.95]]
+    yaws = np.radians(np.tile(np.arange(Y) * 45.0, 2))
+    predictions = PosePredictions(yaws, lik, np.repeat([0, 1], Y))
+    for strategy in ("active", "infogain"):
+        k, yaw = choose_under_pose_belief(strategy, np.array([0.6, 0.4]), predictions,
+                                          np.zeros(2 * Y), np.random.default_rng(0), _sharp(2))
+        assert k == Y + 2 and np.degrees(yaw) == pytest.approx(180.0)

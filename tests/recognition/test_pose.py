@@ -206,3 +206,32 @@ def test_the_protocol_reports_the_yaw_error_per_cell_and_object():
     assert ROUND not in summary[cell.label] and summary[cell.label]["all"]["trials"] == 3
     assert canonical_command(Options(pose_source="touch")).endswith("--pose-source touch")
     assert "--pose-source" not in canonical_command(Options())
+
+
+def test_a_multi_action_rings_pose_table_keys_each_action_apart(ring):
+    """Action 1 grasps the ramp as action 0 does 90 deg further round: its keys carry the
+    action (bits 48..55, as the object table's), so a grasp of either action scores its
+    own relative yaw, not the other action's look-alike."""
+    from dataclasses import replace as dc_replace
+
+    shifted = ring_database({o: (lambda f: lambda yaw: f((yaw + 90.0) % 360.0))(f)
+                             for o, f in _shapes().items()}, YAWS)
+    both = dc_replace(
+        ring, object_index=np.concatenate([ring.object_index, shifted.object_index]),
+        yaw_deg=np.concatenate([ring.yaw_deg, shifted.yaw_deg]),
+        position=np.concatenate([ring.position, shifted.position]),
+        normal=np.concatenate([ring.normal, shifted.normal]),
+        valid=np.concatenate([ring.valid, shifted.valid]),
+        object_dx=None, object_dy=None, object_yaw_deg=None, force=None,
+        action_index=np.repeat([0, 1], ring.object_index.size))
+    recognizer = Recognizer.train(both, seed=0)
+    table = train_pose_table(recognizer, [both])
+    assert table.num_bins == YAWS and np.any(table.keys >> 48 == 1)
+    k = both.objects.index(RAMP)
+    for action, db in ((0, ring), (1, shifted)):
+        row = int(np.flatnonzero(db.object_index == k)[20])  # relative yaw 100 deg
+        keys = recognizer.sample_keys(db.position[row], db.normal[row], db.valid[row],
+                                      np.random.default_rng(1), action)
+        assert np.mean(table.key_index(keys) < table.keys.size) > 0.8  # trained keys
+        _, rel = table.log_likelihood(keys)
+        assert abs(int(np.argmax(rel[k])) - 20) <= 1
