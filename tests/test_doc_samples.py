@@ -41,7 +41,10 @@ def test_the_docs_hold_the_samples_this_test_expects():
     assert any(c.startswith("identify --physics --object mug") for c in commands)
     for sample in SAMPLES:
         assert sample.output.splitlines()[0].startswith("grasp"), sample.where
-        assert sample.output.splitlines()[-1].startswith("decision: "), sample.where
+        lines = sample.output.splitlines()
+        if lines[-1].startswith("yaw: "):  # the pose belief's line follows the decision
+            lines = lines[:-1]
+        assert lines[-1].startswith("decision: "), sample.where
     assert all(s.last_column_varies for s in PHYSICS)  # the wall times
 
 
