@@ -250,8 +250,15 @@ def test_internal_failures_keep_their_traceback(monkeypatch, error):
 
 # ------------------------------------------------------------- hand-state methods, old data
 
+def _paper_train() -> list[str]:
+    """The paper setting's training databases (collected before the hand state)."""
+    from haptic_drake.data.defaults import default_train_paths
+
+    return [a for p in default_train_paths("paper") for a in ("--train", str(p))]
+
+
 def test_identify_with_a_hand_method_on_an_older_database(capsys):
-    _bad_input(capsys, ["identify", "--object", "mug", "--method", "PN+height"],
+    _bad_input(capsys, ["identify", "--object", "mug", "--method", "PN+height", *_paper_train()],
                "grasps_ring360.npz", "palm_height", "PN+height")
 
 
@@ -261,7 +268,7 @@ def test_identify_with_an_unknown_family(capsys):
 
 
 def test_reproduce_with_a_hand_method_on_an_older_database(capsys, tmp_path):
-    _bad_input(capsys, ["reproduce", "--methods", "PN,PN+joints", "--trials", "1",
+    _bad_input(capsys, ["reproduce", "--paper-setting", "--methods", "PN,PN+joints", "--trials", "1",
                         "--out", str(tmp_path / "out"), "--no-progress"],
                "finger_joints", "PN+joints")
     assert not (tmp_path / "out").exists()

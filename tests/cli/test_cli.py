@@ -93,7 +93,8 @@ def test_malformed_model_file_is_named(models_copy):
 
 CONSOLE_SCRIPT = Path(sys.executable).parent / "haptic-drake"
 """The installed entry point (pyproject's [project.scripts]), next to this Python."""
-VERBS = ("grasp", "identify", "models", "collect", "db", "db info", "db export", "reproduce",
+VERBS = ("grasp", "identify", "models", "collect", "db", "db info", "db export", "db subset",
+         "reproduce",
          "objects", "objects add", "objects check", "objects tune")
 """Every verb of the command line: none may go missing, and a new one must be added here."""
 

@@ -13,7 +13,7 @@ from haptic_drake.cli import main
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 RING = str(DATA / "grasps_ring360.npz")
-HELDOUT = str(DATA / "grasps_heldout100.npz")
+HELDOUT = str(DATA / "grasps_paper5_heldout20x3.npz")  # the default training is the policy ring
 
 
 def run_json(capsys, *args):
@@ -133,7 +133,12 @@ def test_objects_the_training_lacks_are_presented_as_unknown(capsys, tmp_path):
 
 
 def test_leave_out_presents_a_trained_object_as_unknown(capsys):
-    assert main(["identify", "--object", "mug", "--leave-out", "mug", "--reject"]) == 3
+    # On the paper setting's databases, where the reject margin was measured; on the
+    # policy's the left-out mug passes for the tuna can (docs/recognition.md, "Open set").
+    from haptic_drake.data.defaults import default_train_paths
+
+    paper = [a for p in default_train_paths("paper") for a in ("--train", str(p))]
+    assert main(["identify", "--object", "mug", "--leave-out", "mug", "--reject", *paper]) == 3
     text = capsys.readouterr().out
     assert "P(unknown)" in text.splitlines()[0] and "mug" not in text.splitlines()[0]
     assert "decision: unknown after" in text and "; correct)" in text
