@@ -53,16 +53,21 @@ def test_the_margins_read_off_are_what_the_classifier_decides(small_run):
     spec, dbs, records = small_run
     train = [dbs[r] for r in spec.train]
     config = replace(spec.config, likelihood=replace(spec.config.likelihood, name="naive_bayes"))
-    tables = {}
+    from haptic_drake.diagrams.training import train_recognition
+
+    tables, candidates = {}, {}
     for r in records[::3]:
         if r.left_out not in tables:
             dbs_r = train if r.left_out is None else [without_objects(d, [r.left_out])
                                                       for d in train]
             tables[r.left_out] = Recognizer.train(dbs_r, config, seed=0).table
+            # the (yaw, action) candidates passive draws from: the training ring's
+            candidates[r.left_out] = train_recognition(dbs_r, config)[2]
         for margin in (None, 0.5, 2.0):  # None: the reject option off
             on = replace(config.open_set, enabled=margin is not None, margin=margin or 1.0)
             recognizer = Recognizer(tables[r.left_out], replace(config, open_set=on))
-            runner = ReplayRunner(build_replay_diagram(recognizer, dbs[spec.test]))
+            runner = ReplayRunner(build_replay_diagram(recognizer, dbs[spec.test],
+                                                       yaws=candidates[r.left_out]))
             trial = runner.run(r.object, seed=r.seed, budget=spec.budget)
             i = -1 if margin is None else spec.margins.index(margin)
             named = "unknown" if trial.unknown else trial.decided_object
