@@ -1,16 +1,22 @@
-"""``keep`` over a long sequence, with and without the place phase: how far each object
-drifts per grasp and in all, and how many grasps still have three fingers on it.
+"""``keep`` over a long sequence, with and without the place phase and the following
+wrist: how far each object drifts per grasp and in all, and how many grasps still have
+three fingers on it.
 
-    nice -n 10 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --place
-    nice -n 10 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --no-place
+    nice -n 19 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --no-place --no-follow
+    nice -n 19 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --place --follow
+
+``--place``: ``loop.place`` (in the GraspStation the lowering stops when the wrist feels
+the support take the load); ``--follow``: ``loop.follow`` (the hand re-centres over the
+object at each latch). ``--trace OBJECT`` prints one grasp's lowering (load, depth,
+object height per plant step), the measurement behind ``loop.place_release``.
 
 The GraspStation (plant, hand, driver, GraspCycler, extractor, sensors) with ``keep``
 (nothing puts the object back) and seeded random yaws, ``--grasps`` loop cycles; before
 each grasp the object's pose is taken. Per object: mean drift per grasp (planar mm and
 |yaw| deg between successive grasps), the planar distance from the nominal position
 (mm) and yaw after the last grasp, the largest distance and tilt, and the grasps with
-all three fingers on the object. Prints a Markdown table, one row per object as it
-finishes.
+all three fingers on the object. Tilt: the angle of the object's z axis from the vertical
+(180: upside down). Prints a Markdown table, one row per object as it finishes.
 """
 
 from __future__ import annotations
@@ -30,8 +36,10 @@ from haptic_drake.sim.station import GraspStation
 
 
 def run(object_id: str, grasps: int, place: bool, seed: int = 0,
-        margin: float = LoopCycleConfig.place_margin) -> tuple[np.ndarray, list[int]]:
-    station = GraspStation(object_id, loop=LoopCycleConfig(place=place, place_margin=margin))
+        margin: float = LoopCycleConfig.place_margin,
+        follow: bool = False) -> tuple[np.ndarray, list[int]]:
+    station = GraspStation(object_id, loop=LoopCycleConfig(place=place, place_margin=margin,
+                                                           follow=follow))
     simulator = Simulator(station)
     simulator.set_target_realtime_rate(0.0)
     context = simulator.get_mutable_context()  # the default Context: the start state
@@ -42,13 +50,42 @@ def run(object_id: str, grasps: int, place: bool, seed: int = 0,
     poses, valid = [], []
     for k in range(grasps):
         X = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context), body)
-        poses.append([*X.translation(), *np.degrees(RollPitchYaw(X.rotation()).vector())])
+        poses.append(_pose(X))
         yaw.FixValue(context, [rng.uniform(0.0, 2.0 * np.pi)])
         simulator.AdvanceTo((k + 1) * period)  # latched, grasped, read, back up
         valid.append(station.GetOutputPort("contacts").Eval(context).num_valid)
     X = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context), body)  # after the last
-    poses.append([*X.translation(), *np.degrees(RollPitchYaw(X.rotation()).vector())])
+    poses.append(_pose(X))
     return np.array(poses), valid
+
+
+def _pose(X) -> list[float]:
+    """x, y, z (m), tilt (deg from upright), yaw (deg)."""
+    R = X.rotation().matrix()
+    tilt = np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+    return [*X.translation(), tilt, np.degrees(RollPitchYaw(X.rotation()).yaw_angle())]
+
+
+def trace(object_id: str, yaw: float = 0.3) -> None:
+    """One grasp's place phase, step by step (with the force reading)."""
+    station = GraspStation(object_id, loop=LoopCycleConfig(place=True))
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [yaw])
+    cycler, plant = station.cycler, station.scene.plant
+    t = cycler.timing
+    cycler_context = cycler.GetMyContextFromRoot(context)
+    start = t.first_latch + t.read
+    simulator.AdvanceTo(start)
+    print("| s after the read | load N | held N | stop depth mm | object z mm |")
+    print("|---|---|---|---|---|")
+    for i in range(int(t.loop.place_lower_time * 512) + 1):
+        simulator.AdvanceTo(start + i / 512)
+        stop, _, held, _ = cycler_context.get_discrete_state(2).get_value()
+        z = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context),
+                                  station.scene.object_body).translation()[2]
+        print(f"| {i / 512:.4f} | {cycler.place_load(cycler_context):.3f} | {held:.3f} | "
+              f"{stop * 1000:.1f} | {z * 1000:.2f} |")
 
 
 def main() -> None:
@@ -60,23 +97,30 @@ def main() -> None:
                         help="with the place phase (loop.place; --no-place: without)")
     parser.add_argument("--margin", type=float, default=LoopCycleConfig.place_margin,
                         help="loop.place_margin, m (how far above the support the object "
-                        "is let go)")
+                        "is let go, without a force reading)")
+    parser.add_argument("--follow", action=argparse.BooleanOptionalAction, default=False,
+                        help="loop.follow: re-centre the hand over the object at each latch")
+    parser.add_argument("--trace", metavar="OBJECT", help="print one grasp's lowering and stop")
     args = parser.parse_args()
+    if args.trace:
+        trace(args.trace)
+        return
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"load {' '.join(f'{x:.1f}' for x in os.getloadavg())}, "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; place {args.place}, "
-          f"margin {args.margin:g} m\n")
+          f"margin {args.margin:g} m, follow {args.follow}\n")
     print("| object | drift per grasp mm / deg | after the last grasp mm / deg | largest mm | "
           "largest tilt deg | all 3 fingers |")
     print("|---|---|---|---|---|---|")
     for info in resolve_objects(args.objects):
-        poses, valid = run(info.ycb_id, args.grasps, args.place, margin=args.margin)
+        poses, valid = run(info.ycb_id, args.grasps, args.place, margin=args.margin,
+                           follow=args.follow)
         planar = np.hypot(poses[:, 0], poses[:, 1]) * 1000
         step = np.hypot(*np.diff(poses[:, :2], axis=0).T) * 1000
-        turn = np.abs((np.diff(poses[:, 5]) + 180.0) % 360.0 - 180.0)
-        tilt = np.max(np.abs(poses[:, 3:5]))
+        turn = np.abs((np.diff(poses[:, 4]) + 180.0) % 360.0 - 180.0)
+        tilt = np.max(poses[:, 3])
         print(f"| {info.ycb_id} | {step.mean():.1f} / {turn.mean():.1f} | {planar[-1]:.1f} / "
-              f"{poses[-1, 5]:.1f} | {planar.max():.1f} | {tilt:.1f} | "
+              f"{poses[-1, 4]:.1f} | {planar.max():.1f} | {tilt:.1f} | "
               f"{sum(v == 3 for v in valid)}/{len(valid)} |", flush=True)
 
 

@@ -335,6 +335,9 @@ class WristConfig:
     yaw_kd: float = 60.0
     approach_kp: float = 2e4
     approach_kd: float = 400.0
+    planar_kp: float = 2e4
+    """The planar x/y servos (only in a station that follows the object, ``loop.follow``)."""
+    planar_kd: float = 400.0
 
 
 @dataclass

@@ -15,6 +15,12 @@ moment it latches the next yaw (``u = 0``):
 4. ``rise``: up by ``lift`` again, then hold until the next latch; the object may be put
    back here (``reset``/``shuffle``) and the next yaw is chosen here.
 
+Two options a real robot has (``LoopCycleConfig``): ``place`` puts the object down before
+opening, lowering it until the wrist feels the support take its weight (the approach
+servo's force, :func:`support_took_load`); ``follow`` re-centres the hand over the
+object at each latch, on a measured position (an ObjectCentreSensor), on a wrist that
+also slides in x and y.
+
 The whole loop cycle lasts ``period``; the fingers have from the read to the next
 approach (``release + retreat + rise + hold + turn + descend``) to open, which the
 defaults make longer than the 0.67 s the most closed grasp (the foam brick's, 1.63 rad
@@ -45,6 +51,32 @@ from haptic_drake.sim.grasp import ActionPlan, cycle_setpoints, grip_setpoint, s
 from haptic_drake.sim.hand import GRIP_SIZE
 
 
+PLACE_RAMP = 1.0 / 32.0
+"""The force-aware lowering speeds up over this long (s), then goes at a steady speed."""
+PLACE_WATCH_FROM = 2.0 * PLACE_RAMP
+"""The load is watched from this long into the lowering (s): while the hand speeds up,
+its own inertia (about 1.5 kg at up to 1.5 v / PLACE_RAMP) swamps a light object's
+weight in the servo's force; at a steady speed the force is the object's weight."""
+
+
+def lowering(s: float, bound: float, duration: float) -> tuple[float, float]:
+    """(depth, rate) of the force-aware lowering ``s`` s in: a smooth speed-up over
+    PLACE_RAMP, then a steady speed that reaches ``bound`` (m) at ``duration``."""
+    speed = bound / (duration - 0.5 * PLACE_RAMP)
+    if s < PLACE_RAMP:
+        x = max(s, 0.0) / PLACE_RAMP
+        return speed * PLACE_RAMP * (x ** 3 - 0.5 * x ** 4), speed * x * x * (3.0 - 2.0 * x)
+    if s < duration:
+        return speed * (s - 0.5 * PLACE_RAMP), speed
+    return bound, 0.0
+
+
+def support_took_load(load: float, held: float, release: float) -> bool:
+    """The place's decision: the support has taken the object when the load the wrist
+    carries (N, upward) has fallen below ``release`` times what it carried at the read."""
+    return load < release * held
+
+
 @dataclass
 class LoopCycleConfig:
     """Timing of what the closed loop adds around each grasp cycle (s, m).
@@ -69,13 +101,33 @@ class LoopCycleConfig:
     grasp cycle's own release and retreat, which drop the object from where the grasp
     lifted it (10-20 mm). Measured over 30 ``keep`` grasps of all twenty objects in
     ``benchmarks/README.md``: it does not make ``keep`` hold, so it stays an option."""
-    place_lower_time: float = 8.0 / 64.0
+    place_lower_time: float = 24.0 / 64.0
+    """The lowering's time bound: with the wrist's force measured (the GraspCycler's
+    ``approach_force`` connected, as in the GraspStation) the hand lowers at a steady
+    speed that reaches ``object_height + place_search`` at this time and stops as soon as
+    the support takes the load; without it, it lowers by ``object_height - place_margin``."""
     place_open_time: float = 32.0 / 64.0
     """Long enough for the fingers to open past the object before the hand retracts
     (they go on opening while it retracts, turns and descends)."""
     place_margin: float = 0.001
-    """The object is lowered to this far above where it rests (m): a last millimetre of
-    drop rather than pressing it into the support with the stiff wrist."""
+    """Without a force reading: the object is lowered to this far above where it rests
+    (m), a last millimetre of drop rather than pressing it into the support."""
+    place_search: float = 0.005
+    """With a force reading: how far below the measured rest height the lowering may go
+    at most (m), when no drop in load stops it first (an object held tilted touches
+    one edge first, above its frame's rest height)."""
+    place_release: float = 0.5
+    """The support has taken the load when the load on the wrist falls below this
+    fraction of the load it carried once lowering at a steady speed (PLACE_WATCH_FROM
+    in), measured: the foam brick's 0.275 N and the mug's 1.17 N steady within 2 %
+    (after a 0.1-0.14 N overshoot that decays), then a drop within 2-3 steps of the
+    first touch (benchmarks/README.md)."""
+    place_min_load: float = 0.02
+    """Below this load then (N) the hand carries nothing: it opens where it is."""
+    follow: bool = False
+    """Re-centre the hand over the object at each latch (the GraspStation then adds the
+    wrist's planar x/y servos and an ObjectCentreSensor): the hand turns about where the
+    object is, not about a fixed axis, as an arm over a table would."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -94,6 +146,15 @@ class LoopCycleConfig:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
         if self.place_margin < 0:
             raise ConfigError(f"loop.place_margin must be >= 0, got {self.place_margin:g} m")
+        if self.place_search < 0:
+            raise ConfigError(f"loop.place_search must be >= 0, got {self.place_search:g} m")
+        if not 0.0 < self.place_release < 1.0:
+            raise ConfigError(f"loop.place_release must be in (0, 1), got {self.place_release:g}")
+        if self.place_min_load < 0:
+            raise ConfigError(f"loop.place_min_load must be >= 0, got {self.place_min_load:g} N")
+        if self.place and self.place_lower_time <= PLACE_WATCH_FROM:
+            raise ConfigError(f"loop.place_lower_time must be > {PLACE_WATCH_FROM:g} s "
+                              "(the lowering's speed-up)")
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:
@@ -156,16 +217,22 @@ class LoopTiming:
 
 def place_setpoints(
     s: float, timing: LoopTiming, approach: ApproachConfig, yaw: float, depth: float,
-    offset: float = 0.0,
+    offset: float = 0.0, bound: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The place phase, ``s`` s after the read: still closed, the hand goes ``depth``
     (m) further along the approach (down, for a top approach) so the object it lifted
     rests on the support again; then it opens, standing still; then it retracts from
-    there to the cycle's start as the grasp cycle's retreat does."""
+    there to the cycle's start as the grasp cycle's retreat does. ``bound``: the
+    force-aware lowering (:func:`lowering` toward ``bound``, stopped at ``depth``);
+    None: a smoothstep to ``depth``."""
     loop, cycle = timing.loop, timing.cycle
     standoff = approach.standoff
     if s < loop.place_lower_time:
         closed = grip_setpoint(cycle.close_start, cycle, approach)
+        if bound is not None:
+            d, rate = lowering(s, bound, loop.place_lower_time)
+            d, rate = (d, rate) if d < depth else (depth, 0.0)
+            return closed, np.array([yaw, offset + standoff + d, 0.0, rate])
         k, dk = smoothstep(s / loop.place_lower_time)
         return closed, np.array([yaw, offset + standoff + depth * k, 0.0,
                                  depth * dk / loop.place_lower_time])
@@ -182,7 +249,7 @@ def place_setpoints(
 def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
     yaw_from: float, yaw_to: float, place_depth: float = 0.0,
-    offset: float = 0.0, slide_from: float | None = None,
+    offset: float = 0.0, slide_from: float | None = None, place_bound: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
     the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
@@ -195,7 +262,8 @@ def loop_setpoints(
     lifted = offset - lift
     if timing.grasp_start <= u < timing.rise_start:
         if loop.place and u >= timing.read:
-            return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset)
+            return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset,
+                                   place_bound)
         return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
@@ -210,6 +278,14 @@ def loop_setpoints(
                                     lift * ds / loop.descend_time])
     s, ds = smoothstep((u - timing.rise_start) / loop.rise_time)  # rising, then lifted
     return open_grip, np.array([yaw_to, offset - lift * s, 0.0, -lift * ds / loop.rise_time])
+
+
+def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray) -> np.ndarray:
+    """The planar wrist's desired state [x, y, vx, vy] ``u`` s after a latch that moves
+    it from ``centre[:2]`` to ``centre[2:]`` (m): while the hand turns, lifted clear."""
+    s, ds = smoothstep(u / timing.loop.turn_time)
+    step = centre[2:] - centre[:2]
+    return np.concatenate([centre[:2] + step * s, step * (ds / timing.loop.turn_time)])
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -232,6 +308,13 @@ class GraspCycler(LeafSystem):
             at the read.
         hand_reading: :class:`HandReading` from the HandStateExtractor; latched with the
             contacts (unconnected: unknown).
+        object_height (1): how high the object is held (an ObjectHeightSensor's), read
+            at the read for the place phase's depth.
+        approach_force (1): the force the approach servo applies along the approach
+            axis (N; its actuation, from the plant's net actuation), watched during the
+            place phase (unconnected: the place lowers by the height alone).
+        object_centre (2): where the object is (m, x and y in W, an ObjectCentreSensor's),
+            read at each latch when ``loop.follow`` (unconnected: the hand stays put).
     Output ports:
         grip (4): for :class:`BarrettHandDriver`'s grip input.
         wrist_desired_state (4): yaw, approach and their rates, for the wrist servos.
@@ -241,13 +324,18 @@ class GraspCycler(LeafSystem):
             classifier's ``hand_reading``.
         grasp_count (1): grasps read so far, for the classifier's ``grasp_count``.
         grasp_action (1): the action index of the current cycle (latched).
+        planar_desired_state (4): x, y and their rates for the planar wrist servos
+            (``loop.follow``): to the centre latched, while the hand turns.
     State: discrete [latch time, yaw from, yaw to, wrist slide at the latch, wrist
-        offset, lift, action] and [grasps read]; abstract: the contacts and the hand's
-        reading of the last read.
+        offset, lift, action], [grasps read], the place's [depth to stop at, depth
+        bound, load held at the read, force-aware 0/1] and the planar wrist's [x, y
+        from, x, y to]; abstract: the contacts and the hand's reading of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
-        counts the grasp. Both also forced.
+        counts the grasp. Both also forced. With ``loop.place``: a discrete update at the
+        read latches the place's depth and load, and one every plant step watches the
+        load while lowering (it stops the lowering where the support took the load).
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
         the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
         actions (default: the approach alone) and ``start_offset`` the wrist offset of
@@ -286,7 +374,8 @@ class GraspCycler(LeafSystem):
         self._read_hand = self.DeclareAbstractState(AbstractValue.Make(HandReading()))
         # The place phase: how high the object is held (a sensor's), latched at the read.
         self._height_in = self.DeclareVectorInputPort("object_height", 1)
-        self._place = self.DeclareDiscreteState(np.zeros(1))  # [depth to lower, m]
+        self._place = self.DeclareDiscreteState(np.zeros(4))  # [stop, bound, held, force]
+        self._force_in = self.DeclareVectorInputPort("approach_force", 1)
         deps = {self.time_ticket(), self.discrete_state_ticket(self._cycle),
                 self.discrete_state_ticket(self._place)}
         self.DeclareVectorOutputPort("grip", GRIP_SIZE, self._calc_grip, prerequisites_of_calc=deps)
@@ -308,6 +397,14 @@ class GraspCycler(LeafSystem):
         if loop.place:
             self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch + t.read,
                                                     self._latch_place)
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_place)
+        # The planar wrist (loop.follow): from where it was to the centre latched.
+        self._centre_in = self.DeclareVectorInputPort("object_centre", 2)
+        self._centre = self.DeclareDiscreteState(np.zeros(4))
+        self.DeclareVectorOutputPort(
+            "planar_desired_state", 4, self._calc_planar,
+            prerequisites_of_calc={self.time_ticket(), self.discrete_state_ticket(self._cycle),
+                                   self.discrete_state_ticket(self._centre)})
 
     @property
     def timing(self) -> LoopTiming:
@@ -348,6 +445,10 @@ class GraspCycler(LeafSystem):
                                          self._timing.loop.clearance)
         state.set_value(self._cycle, np.array(
             [context.get_time(), yaw_now, yaw_to, slide_now, new_offset, new_lift, k]))
+        if self._timing.loop.follow and self._centre_in.HasValue(context):
+            centre = context.get_discrete_state(self._centre).get_value()
+            state.set_value(self._centre, np.concatenate(
+                [centre[2:], self._centre_in.Eval(context)]))
 
     def _read_out(self, context: Context, state: State) -> None:
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
@@ -363,19 +464,58 @@ class GraspCycler(LeafSystem):
         """How far this cycle's place phase lowers the object (m)."""
         return float(context.get_discrete_state(self._place).get_value()[0])
 
+    def place_load(self, context: Context) -> float:
+        """The load the wrist carries now (N, up along a top approach): minus the approach
+        servo's force along its (downward) axis; 0 if unconnected."""
+        return -float(self._force_in.Eval(context)[0]) if self._force_in.HasValue(context) else 0.0
+
     def _latch_place(self, context: Context, state: DiscreteValues) -> None:
         # Lowering goes along the approach: only a top approach lowers (unconnected: none).
+        loop = self._timing.loop
         height = float(self._height_in.Eval(context)[0]) if self._height_in.HasValue(context) else 0.0
-        lower = self._approach.direction == "top"
-        depth = max(0.0, height - self._timing.loop.place_margin) if lower else 0.0
-        state.set_value(self._place, np.array([depth]))
+        lower = self.plan.approaches[self.action(context)].direction == "top"
+        if not self._force_in.HasValue(context):  # by the height alone
+            depth = max(0.0, height - loop.place_margin) if lower else 0.0
+            state.set_value(self._place, np.array([depth, 0.0, 0.0, 0.0]))
+            return
+        bound = max(0.0, height + loop.place_search) if lower else 0.0
+        state.set_value(self._place, np.array([bound, bound, 0.0, 1.0]))  # held: not yet
+
+    def _watch_place(self, context: Context, state: DiscreteValues) -> None:
+        # Every step: lean unless lowering. Stops the lowering where it is once the
+        # support has taken the load (the depth to stop at becomes the depth now).
+        loop = self._timing.loop
+        s = context.get_time() - self.latch_time(context) - self._timing.read
+        if not PLACE_WATCH_FROM <= s < loop.place_lower_time:
+            return
+        stop, bound, held, force = context.get_discrete_state(self._place).get_value()
+        if not force:
+            return
+        depth, _ = lowering(s, bound, loop.place_lower_time)
+        if depth >= stop:  # stopped (or at the bound)
+            return
+        load = self.place_load(context)
+        if held <= 0.0:  # the first watch: at a steady speed, the load is what it carries
+            held = load
+            if held < loop.place_min_load:  # nothing carried: open where it is
+                state.set_value(self._place, np.array([depth, bound, loop.place_min_load, force]))
+                return
+            state.set_value(self._place, np.array([stop, bound, held, force]))
+        elif support_took_load(load, held, loop.place_release):
+            state.set_value(self._place, np.array([depth, bound, held, force]))
+
+    def _calc_planar(self, context: Context, output: BasicVector) -> None:
+        u = context.get_time() - self.latch_time(context)
+        output.SetFromVector(planar_setpoint(
+            u, self._timing, context.get_discrete_state(self._centre).get_value()))
 
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
             context.get_discrete_state(self._cycle).get_value())
+        stop, bound, _, force = context.get_discrete_state(self._place).get_value()
         return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
-                              lift, yaw_from, yaw_to, self.place_depth(context),
-                              offset, slide_from)
+                              lift, yaw_from, yaw_to, stop, offset, slide_from,
+                              bound if force else None)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])

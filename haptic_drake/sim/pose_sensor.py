@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.tree import Body
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
@@ -148,3 +148,42 @@ class ObjectTopSensor(_ObjectPoseReading):
         super().__init__(object_body, "object_top", top_at)
         self.top_at = top_at
         """``top_at(X_WO)``: what the sensor reads with the object at X_WO."""
+
+
+def object_axis_point(plant, scene_graph, object_body: Body) -> np.ndarray:
+    """The point of the object's vertical axis (its frame's z axis, on which the scene
+    centres it) half way between its lowest and highest points, in its own frame O: the
+    centre a camera sees, whether the object stands, lies on its side or has rolled."""
+    top = object_top_function(plant, scene_graph, object_body)
+    flipped = RigidTransform(RotationMatrix.MakeXRotation(math.pi))  # z -> -z
+    z_top, z_bottom = top(RigidTransform()), -top(flipped)
+    return np.array([0.0, 0.0, 0.5 * (z_top + z_bottom)])
+
+
+class ObjectCentreSensor(LeafSystem):
+    """Where the object is on the table: x, y in W of the middle of its vertical axis
+    (:func:`object_axis_point`), the stand-in for a camera locating the object, for a
+    closed loop that re-centres the hand over it at each grasp (``loop.follow``). At the
+    object's nominal pose it reads (0, 0), the wrist's axis.
+
+    Input ports:
+        body_poses: ``plant.get_body_poses_output_port()``.
+    Output ports:
+        object_centre (2): m, x and y in W, for the GraspCycler's ``object_centre``.
+    Parameters: the plant, its scene graph and the object body (the geometry is read
+        once here).
+    """
+
+    def __init__(self, plant, scene_graph, object_body: Body):
+        super().__init__()
+        self._index = int(object_body.index())
+        self.point = object_axis_point(plant, scene_graph, object_body)
+        """The point it reports, in the object's frame (m)."""
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self.DeclareVectorOutputPort("object_centre", 2, self._calc,
+                                     prerequisites_of_calc={self._poses.ticket()})
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        X_WO = self._poses.Eval(context)[self._index]
+        output.SetFromVector((X_WO @ self.point)[:2])

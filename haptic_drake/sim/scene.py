@@ -5,11 +5,18 @@ is the origin. The wrist is a chain world -> ``wrist_yaw`` (revolute about W z t
 the origin) -> ``wrist_approach`` (prismatic along the approach axis) -> weld -> palm,
 so the hand turns about the object's vertical axis by the paper's yaw phi and then
 approaches it. Both wrist joints and the hand's joints are implicit-PD servos (SAP).
+
+``planar=True`` (the closed loop's ``loop.follow``) puts two more servos before the yaw,
+in their own model instance ``wrist_base``: world -> ``wrist_x`` -> ``wrist_y``
+(prismatic along W x, W y) -> ``wrist_yaw``, so the hand can re-centre over an object
+that moved and turn about it, as an arm would. The ``wrist`` instance (its state and
+desired state) is the same either way; without it the model is unchanged.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from pydrake.geometry import (
@@ -70,6 +77,8 @@ class GraspScene:
     measured: bool = False
     """The approach is the measured policy's (``scene.policy``, ``scene.actions``): its
     height comes from the ObjectTopSensor; False: the object's own (``scene.approaches``)."""
+    wrist_base: ModelInstanceIndex | None = None
+    """The planar x/y servos' instance (``planar=True``), desired state [x, y, vx, vy]."""
 
 
 # Per direction: palm orientation R_YP in the wrist-yaw frame and the approach axis
@@ -219,13 +228,35 @@ def _stand_on_feet(scene_graph: SceneGraph, plant: MultibodyPlant, body: Body, t
         CollisionFilterDeclaration().ExcludeBetween(GeometrySet(table), GeometrySet(own)))
 
 
-def _add_wrist(plant: MultibodyPlant, config: SceneConfig, approach: ApproachConfig):
+PLANAR_RANGE = 0.25
+"""Travel of the planar wrist servos either side of the nominal axis (m): the table's half size."""
+
+
+def _add_planar_base(plant: MultibodyPlant, config: SceneConfig) -> tuple[ModelInstanceIndex, Any]:
+    """World -> x -> y slides (instance ``wrist_base``); returns the y link's frame."""
+    base = plant.AddModelInstance("wrist_base")
+    inertia = SpatialInertia(0.2, np.zeros(3), UnitInertia.SolidSphere(0.02))
+    parent = plant.world_frame()
+    w = config.wrist
+    for name, axis in (("wrist_x", [1.0, 0.0, 0.0]), ("wrist_y", [0.0, 1.0, 0.0])):
+        link = plant.AddRigidBody(f"{name}_link", base, inertia)
+        joint = plant.AddJoint(PrismaticJoint(name, parent, link.body_frame(), axis,
+                                              -PLANAR_RANGE, PLANAR_RANGE))
+        actuator = plant.AddJointActuator(name, joint)
+        actuator.set_controller_gains(PdControllerGains(p=w.planar_kp, d=w.planar_kd))
+        parent = link.body_frame()
+    return base, parent
+
+
+def _add_wrist(plant: MultibodyPlant, config: SceneConfig, approach: ApproachConfig,
+               parent=None):
     wrist = plant.AddModelInstance("wrist")
     inertia = SpatialInertia(0.2, np.zeros(3), UnitInertia.SolidSphere(0.02))
     yaw_link = plant.AddRigidBody("wrist_yaw_link", wrist, inertia)
     carriage = plant.AddRigidBody("wrist_carriage", wrist, inertia)
     yaw = plant.AddJoint(RevoluteJoint(
-        "wrist_yaw", plant.world_frame(), yaw_link.body_frame(), [0.0, 0.0, 1.0], damping=0.0))
+        "wrist_yaw", parent or plant.world_frame(), yaw_link.body_frame(), [0.0, 0.0, 1.0],
+        damping=0.0))
     slide = plant.AddJoint(PrismaticJoint(
         "wrist_approach", yaw_link.body_frame(), carriage.body_frame(),
         approach_axis(approach), -0.5, 0.5))
@@ -273,9 +304,11 @@ def add_barrett_hand(
 
 
 def add_grasp_scene(
-    builder: DiagramBuilder, object_name: str, config: SceneConfig | None = None
+    builder: DiagramBuilder, object_name: str, config: SceneConfig | None = None,
+    planar: bool = False,
 ) -> GraspScene:
-    """Add plant + scene graph with hand, wrist, support and object; finalizes the plant."""
+    """Add plant + scene graph with hand, wrist, support and object; finalizes the plant.
+    ``planar``: the wrist also slides in x and y (see the module doc)."""
     config = config or SceneConfig()
     info = resolve_object(object_name)
     for key in config.approaches:
@@ -306,12 +339,15 @@ def add_grasp_scene(
     on_feet = False
     if config.table.object_feet is not None and _has_base(info, config.table.object_feet):
         on_feet = _add_object_feet(plant, scene_graph, object_body, config, _footprint(info))
-    wrist, carriage, yaw, slide = _add_wrist(plant, config, approach)
+    base, base_frame = _add_planar_base(plant, config) if planar else (None, None)
+    wrist, carriage, yaw, slide = _add_wrist(plant, config, approach, base_frame)
     palm = plant.GetBodyByName(barrett.PALM, hand)
     plant.WeldFrames(carriage.body_frame(), palm.body_frame(), palm_pose_at_start(approach))
     if not config.hand_gravity:
         plant.set_gravity_enabled(hand, False)
         plant.set_gravity_enabled(wrist, False)
+        if base is not None:
+            plant.set_gravity_enabled(base, False)
     plant.Finalize()
     if on_feet:
         _stand_on_feet(scene_graph, plant, object_body, table)
@@ -319,6 +355,7 @@ def add_grasp_scene(
         plant=plant, scene_graph=scene_graph, hand=hand, wrist=wrist, object_instance=obj,
         object_info=info, object_body=object_body, palm=palm,
         yaw_joint=yaw, approach_joint=slide, approach=approach, measured=measured,
+        wrist_base=base,
     )
 
 

@@ -20,6 +20,8 @@ the plant and scene graph (hand on the wrist, table, object), the
     output hand.reading           HandReading latched at each read (palm height, finger
                                   joints, palm contact: HandStateExtractor)
     output wrist.state            the wrist's yaw and approach and their rates
+    output object_centre (2)      with ``loop.follow`` only: where the object is (m, x, y),
+                                  as a camera over the table gives it
 
 :class:`ReplayStation` answers the same ports from a grasp database
 (:class:`~haptic_drake.data.replay.RecordedGraspSource`), so a user swaps simulated for
@@ -43,6 +45,7 @@ from typing import Any
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
 from haptic_drake.config import GraspConfig
 from haptic_drake.sim.contacts import ContactExtractor
@@ -51,7 +54,12 @@ from haptic_drake.sim.grasp import ActionPlan
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.placement import place_object, placement, validate_between
-from haptic_drake.sim.pose_sensor import ObjectHeightSensor, ObjectTopSensor, ObjectYawSensor
+from haptic_drake.sim.pose_sensor import (
+    ObjectCentreSensor,
+    ObjectHeightSensor,
+    ObjectTopSensor,
+    ObjectYawSensor,
+)
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 
 CLASSIFY_DELAY = 1.0 / 64.0
@@ -96,7 +104,7 @@ class GraspStation(Diagram):
         config.validate()
         loop.validate(config.scene.plant.time_step)
         builder = DiagramBuilder()
-        scene = add_grasp_scene(builder, object_name, config.scene)
+        scene = add_grasp_scene(builder, object_name, config.scene, planar=loop.follow)
         plant = scene.plant
         top = ObjectTopSensor(plant, scene.scene_graph, scene.object_body)
         plan = ActionPlan.of(scene, config)
@@ -160,6 +168,7 @@ class GraspStation(Diagram):
         builder.ExportOutput(top.GetOutputPort("object_top"), "object_top")
         builder.ExportOutput(cycler.GetOutputPort("grasp_action"), "hand.action")
         builder.ExportOutput(cycler.GetOutputPort("read_hand_reading"), "hand.reading")
+        _add_keep_levers(builder, scene, cycler, loop)
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
@@ -186,6 +195,29 @@ class GraspStation(Diagram):
             plant = self.scene.plant
             place_object(plant, plant.GetMyMutableContextFromRoot(root_context),
                          self.scene.object_body, pose)
+
+
+def _add_keep_levers(builder: DiagramBuilder, scene: GraspScene, cycler: GraspCycler,
+                     loop: LoopCycleConfig) -> None:
+    """What ``keep`` needs to hold: the place phase feels the approach servo's force (its
+    actuation, as a motor's current gives it), and ``follow`` re-centres the planar wrist
+    on an ObjectCentreSensor's reading (exported as ``object_centre``)."""
+    plant = scene.plant
+    if loop.place:
+        actuators = [plant.get_joint_actuator(i).name() for i in plant.GetJointActuatorIndices(scene.wrist)]
+        select = np.zeros((1, len(actuators)))
+        select[0, actuators.index(scene.approach_joint.name())] = 1.0
+        force = builder.AddNamedSystem("approach_force", MatrixGain(select))
+        builder.Connect(plant.get_net_actuation_output_port(scene.wrist), force.get_input_port())
+        builder.Connect(force.get_output_port(), cycler.GetInputPort("approach_force"))
+    if loop.follow:
+        centre = builder.AddNamedSystem("object_centre_sensor", ObjectCentreSensor(
+            plant, scene.scene_graph, scene.object_body))
+        builder.Connect(plant.get_body_poses_output_port(), centre.GetInputPort("body_poses"))
+        builder.Connect(centre.GetOutputPort("object_centre"), cycler.GetInputPort("object_centre"))
+        builder.Connect(cycler.GetOutputPort("planar_desired_state"),
+                        plant.get_desired_state_input_port(scene.wrist_base))
+        builder.ExportOutput(centre.GetOutputPort("object_centre"), "object_centre")
 
 
 class ReplayStation(Diagram):
