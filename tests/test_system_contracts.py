@@ -148,6 +148,16 @@ def _top_sensor() -> Case:
                 {"body_poses": (poses, moved)}, at_rest=True)
 
 
+def _centre_sensor() -> Case:
+    from haptic_drake.sim.pose_sensor import ObjectCentreSensor
+
+    station, _, poses, moved = _plant_inputs()
+    scene = station.scene
+    return Case(functools.partial(ObjectCentreSensor, scene.plant, scene.scene_graph,
+                                  scene.object_body),
+                {"body_poses": (poses, moved)}, at_rest=True)
+
+
 def _sequencer() -> Case:
     from haptic_drake.sim.grasp import GraspSequencer
 
@@ -160,12 +170,14 @@ def _cycler() -> Case:
     from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
 
     config = GraspConfig()
-    make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True),
+    make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True, follow=True),
                              per_object_approaches()[BRICK], 0.05)
     return Case(make, {"grasp_yaw": ([0.3], [1.2]), "contacts": (_contacts(0.0), _contacts(0.1)),
                        "object_height": ([0.01], [0.02]), "grasp_action": ([0.0], [0.0]),
                        "object_top": ([0.06], [0.07]),
-                       "hand_reading": (_reading(0.1), _reading(0.12))}, run_for=3.0)
+                       "hand_reading": (_reading(0.1), _reading(0.12)),
+                       "approach_force": ([-0.3], [-0.05]),
+                       "object_centre": ([0.01, -0.02], [0.03, 0.0])}, run_for=3.0)
 
 
 def _replay_source() -> Case:
@@ -226,7 +238,7 @@ CASES: dict[str, Callable[[], Case]] = {
     "BarrettHandDriver": _driver, "ContactExtractor": _extractor,
     "HandStateExtractor": _hand_state,
     "ObjectYawSensor": _yaw_sensor, "ObjectHeightSensor": _height_sensor,
-    "ObjectTopSensor": _top_sensor,
+    "ObjectTopSensor": _top_sensor, "ObjectCentreSensor": _centre_sensor,
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
     "PPFClassifier": _classifier, "ExplorationController": _controller,

@@ -75,3 +75,103 @@ def test_place_times_off_the_plant_step_are_refused():
     with pytest.raises(ConfigError, match="place_open_time"):
         LoopCycleConfig(place=True, place_open_time=0.3).validate()
     LoopCycleConfig(place=False, place_open_time=0.3).validate()  # unused: not checked
+
+
+# --- the force-aware place: the lowering stops where the support takes the load --------
+
+from haptic_drake.sim.cycle import PLACE_RAMP, PLACE_WATCH_FROM, lowering, support_took_load  # noqa: E402
+
+
+def test_the_decision_is_a_drop_below_a_fraction_of_the_load_carried():
+    assert support_took_load(0.10, held=0.275, release=0.5)  # the foam brick let down
+    assert not support_took_load(0.27, held=0.275, release=0.5)  # still carried
+    assert not support_took_load(1.25, held=1.17, release=0.5)  # overshoot: more, not less
+    assert support_took_load(-3.0, held=1.17, release=0.5)  # pushed up from below
+
+
+def test_the_lowering_speeds_up_then_goes_steadily_to_its_bound():
+    bound, duration = 0.02, PLACE.place_lower_time
+    depths = [lowering(s, bound, duration) for s in np.arange(0.0, duration + 1e-9, 1.0 / 512)]
+    d, rate = np.array(depths).T
+    assert d[0] == 0.0 and np.all(np.diff(d) > 0) and d[-1] == pytest.approx(bound)
+    steady = rate[int(PLACE_RAMP * 512):-1]
+    np.testing.assert_allclose(steady, bound / (duration - 0.5 * PLACE_RAMP))
+    assert np.all(np.diff(d) * 512 <= rate.max() * (1 + 1e-9))  # no jump
+    assert lowering(duration + 0.1, bound, duration) == (bound, 0.0)
+
+
+def _placing_cycler(load: float, height: float = 0.015):
+    """The GraspCycler alone (no plant) with a wrist load of ``load`` N: at the read."""
+    dut = GraspCycler(CYCLE, PLACE, APPROACH, lift=0.05)
+    simulator = Simulator(dut)
+    context = simulator.get_mutable_context()
+    dut.GetInputPort("grasp_yaw").FixValue(context, [0.5])
+    dut.GetInputPort("contacts").FixValue(context, FingerContacts())
+    dut.GetInputPort("object_height").FixValue(context, [height])
+    force = dut.GetInputPort("approach_force").FixValue(context, [-load])  # up = minus
+    simulator.AdvanceTo(TIMING.first_latch + TIMING.read + 1e-6)
+    return dut, simulator, context, force
+
+
+def _approach_desired(dut, context) -> float:
+    return float(dut.GetOutputPort("wrist_desired_state").Eval(context)[1])
+
+
+def test_the_place_stops_where_the_load_drops_and_holds_there():
+    dut, simulator, context, force = _placing_cycler(load=1.2)
+    bound = 0.015 + PLACE.place_search
+    assert dut.place_depth(context) == pytest.approx(bound)  # searching toward the bound
+    start = TIMING.first_latch + TIMING.read
+    simulator.AdvanceTo(start + 0.15)
+    assert dut.place_depth(context) == pytest.approx(bound)  # still carried: lowering on
+    force.GetMutableData().set_value(np.array([-0.3]))  # the support takes it
+    simulator.AdvanceTo(start + 0.15 + 2.0 / 512)
+    stop = dut.place_depth(context)
+    assert stop < bound
+    assert stop == pytest.approx(lowering(0.15 + 1.0 / 512, bound, PLACE.place_lower_time)[0],
+                                 abs=1e-4)
+    held = _approach_desired(dut, context)
+    simulator.AdvanceTo(start + PLACE.place_lower_time + 0.1)  # opening, standing still
+    assert _approach_desired(dut, context) == pytest.approx(held)
+    assert held == pytest.approx(APPROACH.standoff + stop)
+
+
+def test_a_load_that_never_drops_lowers_to_the_bound_and_an_empty_hand_not_at_all():
+    dut, simulator, context, _ = _placing_cycler(load=1.2)
+    start = TIMING.first_latch + TIMING.read
+    simulator.AdvanceTo(start + PLACE.place_lower_time + 1.0 / 64)
+    assert dut.place_depth(context) == pytest.approx(0.015 + PLACE.place_search)  # the fallback
+    assert _approach_desired(dut, context) == pytest.approx(
+        APPROACH.standoff + 0.015 + PLACE.place_search)
+    dut, simulator, context, _ = _placing_cycler(load=0.0)
+    simulator.AdvanceTo(start + PLACE_WATCH_FROM + 2.0 / 512)
+    assert dut.place_depth(context) == pytest.approx(
+        lowering(PLACE_WATCH_FROM, 0.015 + PLACE.place_search, PLACE.place_lower_time)[0])
+
+
+def test_the_station_stops_the_lowering_of_a_held_object_on_the_support():
+    """Physics: the foam brick (28 g, lifted 15-18 mm by the closing fingers) is lowered
+    until the wrist feels the support, then let go from a few millimetres."""
+    from pydrake.math import RollPitchYaw
+
+    from haptic_drake.sim.station import GraspStation
+
+    station = GraspStation("061_foam_brick", loop=PLACE)
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [0.3])
+    cycler, plant, body = station.cycler, station.scene.plant, station.scene.object_body
+    cycler_context = cycler.GetMyContextFromRoot(context)
+    plant_context = plant.GetMyContextFromRoot(context)
+    t = cycler.timing
+    simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 512)
+    lifted = plant.GetFreeBodyPose(plant_context, body).translation()[2]
+    bound = cycler_context.get_discrete_state(2).get_value()[1]
+    assert lifted > 0.005 and bound == pytest.approx(lifted + PLACE.place_search, abs=1e-3)
+    simulator.AdvanceTo(t.first_latch + t.read + PLACE.place_lower_time)
+    assert cycler.place_depth(cycler_context) < bound - 0.002  # stopped by the load
+    X = plant.GetFreeBodyPose(plant_context, body)
+    assert X.translation()[2] < 0.3 * lifted  # close above the support when let go
+    simulator.AdvanceTo(t.period + t.first_latch)
+    X = plant.GetFreeBodyPose(plant_context, body)
+    assert abs(X.translation()[2]) < 1e-3 and X.rotation().matrix()[2, 2] > 0.99  # upright

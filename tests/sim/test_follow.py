@@ -1,0 +1,108 @@
+"""The following wrist (``loop.follow``): at each latch the hand re-centres over where
+the object is (an ObjectCentreSensor's reading) while it turns, lifted clear; off (the
+default), nothing of the model or the database grasp changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from haptic_drake.config import GraspConfig, SceneConfig, per_object_approaches
+from haptic_drake.contact_types import FingerContacts, GraspPose
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, LoopTiming, planar_setpoint
+from haptic_drake.sim.pose_sensor import ObjectCentreSensor
+from haptic_drake.sim.scene import add_grasp_scene
+
+CYCLE = GraspConfig().cycle
+APPROACH = per_object_approaches()["061_foam_brick"]
+FOLLOW = LoopCycleConfig(follow=True)
+
+
+def test_the_planar_setpoint_moves_while_turning_then_holds():
+    timing = LoopTiming(FOLLOW, CYCLE)
+    centre = np.array([0.0, 0.0, 0.02, -0.01])
+    np.testing.assert_array_equal(planar_setpoint(0.0, timing, centre), [0, 0, 0, 0])
+    half = planar_setpoint(0.5 * FOLLOW.turn_time, timing, centre)
+    np.testing.assert_allclose(half[:2], [0.01, -0.005])
+    for u in (FOLLOW.turn_time, timing.read, timing.period - 1e-6):
+        np.testing.assert_allclose(planar_setpoint(u, timing, centre), [0.02, -0.01, 0, 0])
+
+
+@pytest.mark.parametrize("follow", [True, False])
+def test_the_cycler_latches_the_measured_centre_only_when_following(follow):
+    dut = GraspCycler(CYCLE, LoopCycleConfig(follow=follow), APPROACH, lift=0.05)
+    simulator = Simulator(dut)
+    context = simulator.get_mutable_context()
+    dut.GetInputPort("grasp_yaw").FixValue(context, [0.5])
+    dut.GetInputPort("contacts").FixValue(context, FingerContacts())
+    centre = dut.GetInputPort("object_centre").FixValue(context, [0.02, -0.01])
+    t = dut.timing
+    simulator.AdvanceTo(t.first_latch + FOLLOW.turn_time)
+    planar = dut.GetOutputPort("planar_desired_state").Eval(context)
+    np.testing.assert_allclose(planar, [0.02, -0.01, 0, 0] if follow else np.zeros(4))
+    centre.GetMutableData().set_value(np.array([0.03, 0.0]))  # it moved during the grasp
+    simulator.AdvanceTo(t.first_latch + t.period + 0.5 * FOLLOW.turn_time)
+    planar = dut.GetOutputPort("planar_desired_state").Eval(context)
+    np.testing.assert_allclose(planar[:2], [0.025, -0.005] if follow else [0, 0])
+
+
+def _scene(planar: bool):
+    builder = DiagramBuilder()
+    return add_grasp_scene(builder, "061_foam_brick", SceneConfig(), planar=planar)
+
+
+def test_off_the_scene_is_the_database_scene_and_on_it_adds_two_slides():
+    plain, following = _scene(False), _scene(True)
+    assert plain.wrist_base is None and following.wrist_base is not None
+    for scene in (plain, following):  # the wrist instance is the same either way
+        assert scene.plant.num_positions(scene.wrist) == 2
+        assert scene.plant.num_actuated_dofs(scene.wrist) == 2
+    assert following.plant.num_positions() == plain.plant.num_positions() + 2
+    assert following.plant.num_positions(following.wrist_base) == 2
+
+
+def test_the_centre_sensor_reads_the_middle_of_the_objects_axis():
+    scene = _scene(False)
+    sensor = ObjectCentreSensor(scene.plant, scene.scene_graph, scene.object_body)
+    half = sensor.point[2]
+    assert half == pytest.approx(0.5 * scene.object_info.height, rel=0.05)
+    context = sensor.CreateDefaultContext()
+    poses = [RigidTransform()] * scene.plant.num_bodies()
+    index = int(scene.object_body.index())
+    poses[index] = RigidTransform([0.01, 0.02, 0.0])  # standing, moved
+    sensor.GetInputPort("body_poses").FixValue(context, poses)
+    np.testing.assert_allclose(sensor.GetOutputPort("object_centre").Eval(context), [0.01, 0.02])
+    # Fallen over about W x, lying on its side: the axis' middle is half a height over.
+    poses = list(poses)
+    poses[index] = RigidTransform(RollPitchYaw(np.pi / 2, 0.0, 0.0), [0.01, 0.02, 0.03])
+    sensor.GetInputPort("body_poses").FixValue(context, poses)
+    np.testing.assert_allclose(sensor.GetOutputPort("object_centre").Eval(context),
+                               [0.01, 0.02 - half], atol=1e-12)
+
+
+def test_the_hand_recentres_over_a_displaced_object_and_grasps_it():
+    """Physics: the object 20 mm off the wrist's axis; the first latch moves the hand
+    over it while turning, and the grasp has three fingers on it."""
+    from haptic_drake.sim.placement import place_object
+    from haptic_drake.sim.station import GraspStation
+
+    station = GraspStation("061_foam_brick", loop=FOLLOW)
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    scene = station.scene
+    plant = scene.plant
+    place_object(plant, plant.GetMyMutableContextFromRoot(context), scene.object_body,
+                 GraspPose(0.0, object_dx=0.014, object_dy=-0.014))
+    station.GetInputPort("wrist.yaw_command").FixValue(context, [0.4])
+    t = station.cycler.timing
+    simulator.AdvanceTo(t.first_latch + t.grasp_start)
+    plant_context = plant.GetMyContextFromRoot(context)
+    palm = plant.GetFrameByName("palm_surface", scene.hand).CalcPoseInWorld(plant_context)
+    np.testing.assert_allclose(palm.translation()[:2], [0.014, -0.014], atol=1e-3)
+    np.testing.assert_allclose(station.GetOutputPort("object_centre").Eval(context),
+                               [0.014, -0.014], atol=1e-6)
+    simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 512)
+    assert station.GetOutputPort("contacts").Eval(context).num_valid == 3
