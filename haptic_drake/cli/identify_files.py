@@ -25,7 +25,7 @@ from haptic_drake.recognition.config import (
     validate_threshold,
 )
 from haptic_drake.seeds import validate_seed
-from haptic_drake.sim.cycle import LoopCycleConfig
+from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
 from haptic_drake.sim.placement import validate_between
 
 if TYPE_CHECKING:
@@ -135,6 +135,7 @@ def identify_in_physics_from_files(
                                      "pass --allow-model-mismatch to run anyway)")
         if note is not None:
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
+    loop = loop_for(loop or LoopCycleConfig(), between)  # keep: put down and follow
     setup = physics_loop.make_physics_loop(_leave_out(train_dbs, leave_out), object_name,
                                            config, exploration, threshold,
                                            grasp_config=grasp_config, loop=loop,

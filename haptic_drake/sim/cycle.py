@@ -30,7 +30,8 @@ at the read) needs at Barrett's 2.45 rad/s.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Optional
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -93,14 +94,14 @@ class LoopCycleConfig:
     rise_time: float = 6.0 / 64.0
     clearance: float = 0.01
     """How far the open fingertips stay above the object's top while the hand turns."""
-    place: bool = False
+    place: Optional[bool] = None
     """Put the object down before letting go, as a robot does: after the read the hand
     lowers the object it lifted back onto the support (``place_lower_time``), opens
     (``place_open_time``) and only then retracts; the loop cycle grows by
-    ``place_lower_time + place_open_time - release_time``. False (the default): the
-    grasp cycle's own release and retreat, which drop the object from where the grasp
-    lifted it (10-20 mm). Measured over 30 ``keep`` grasps of all twenty objects in
-    ``benchmarks/README.md``: it does not make ``keep`` hold, so it stays an option."""
+    ``place_lower_time + place_open_time - release_time``. False: the grasp cycle's own
+    release and retreat, which drop the object from where the grasp lifted it (10-20
+    mm). None (the default): on for a ``keep`` run (:func:`loop_for`, which
+    ``identify --physics`` applies), off otherwise (the station reads None as off)."""
     place_lower_time: float = 24.0 / 64.0
     """The lowering's time bound: with the wrist's force measured (the GraspCycler's
     ``approach_force`` connected, as in the GraspStation) the hand lowers at a steady
@@ -124,10 +125,12 @@ class LoopCycleConfig:
     first touch (benchmarks/README.md)."""
     place_min_load: float = 0.02
     """Below this load then (N) the hand carries nothing: it opens where it is."""
-    follow: bool = False
+    follow: Optional[bool] = None
     """Re-centre the hand over the object at each latch (the GraspStation then adds the
     wrist's planar x/y servos and an ObjectCentreSensor): the hand turns about where the
-    object is, not about a fixed axis, as an arm over a table would."""
+    object is, not about a fixed axis, as an arm over a table would. None (the
+    default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
+    ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -155,6 +158,16 @@ class LoopCycleConfig:
         if self.place and self.place_lower_time <= PLACE_WATCH_FROM:
             raise ConfigError(f"loop.place_lower_time must be > {PLACE_WATCH_FROM:g} s "
                               "(the lowering's speed-up)")
+
+
+def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
+    """``loop`` with its unset levers (``place``, ``follow``: None) decided for a run with
+    ``between``: on for ``keep`` (the object stays where the hand left it, so the hand
+    puts it down and follows it, as a robot does), off for ``reset`` and ``shuffle``
+    (the world puts it back; their runs stay what they were)."""
+    keep = between == "keep"
+    return replace(loop, place=keep if loop.place is None else loop.place,
+                   follow=keep if loop.follow is None else loop.follow)
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:

@@ -106,3 +106,17 @@ def test_the_hand_recentres_over_a_displaced_object_and_grasps_it():
                                [0.014, -0.014], atol=1e-6)
     simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 512)
     assert station.GetOutputPort("contacts").Eval(context).num_valid == 3
+
+
+def test_unset_levers_are_on_for_keep_only_and_set_ones_stay():
+    from haptic_drake.sim.cycle import loop_for
+
+    default = LoopCycleConfig()
+    assert default.place is None and default.follow is None
+    keep = loop_for(default, "keep")
+    assert keep.place is True and keep.follow is True
+    for between in ("reset", "shuffle"):
+        other = loop_for(default, between)
+        assert other.place is False and other.follow is False
+    chosen = loop_for(LoopCycleConfig(place=False, follow=True), "keep")
+    assert chosen.place is False and chosen.follow is True
