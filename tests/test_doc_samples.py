@@ -38,7 +38,7 @@ def test_the_docs_hold_the_samples_this_test_expects():
     """Guards the parsing: a changed marker cannot make the comparisons vacuous."""
     commands = [s.command for s in SAMPLES]
     assert any(c.startswith("identify --object mug --likelihood naive_bayes") for c in commands)
-    assert any(c.startswith("identify --physics --object mug") for c in commands)
+    assert any(c.startswith("identify --physics --object tuna_can") for c in commands)
     for sample in SAMPLES:
         assert sample.output.splitlines()[0].startswith("grasp"), sample.where
         lines = sample.output.splitlines()
