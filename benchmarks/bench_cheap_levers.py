@@ -46,7 +46,8 @@ from haptic_drake.sim.grasp import GraspRunner
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences, on_surface
 
-from bench_physics_levers import Cell, interleaved_cells  # noqa: E402  (benchmarks/ is on the path)
+from bench_physics_levers import Cell, interleaved_cells  # noqa: E402
+from bench_physics_levers import _combined as _both  # noqa: E402  (benchmarks/ is on the path)
 
 
 def _rigid_table(c: GraspConfig) -> None:
@@ -68,14 +69,6 @@ def _settle(c: GraspConfig) -> None:
 def _hand_hint(c: GraspConfig) -> None:
     """the hand's compliant cylinders at a 20 mm resolution hint"""
     c.scene.hand_resolution_hint = 0.02
-
-
-def _both(*levers: Callable[[GraspConfig], None]) -> Callable[[GraspConfig], None]:
-    def apply(c: GraspConfig) -> None:
-        for lever in levers:
-            lever(c)
-    apply.__doc__ = " + ".join(lever.__name__.strip("_") for lever in levers)
-    return apply
 
 
 VARIANTS: dict[str, Callable[[GraspConfig], None]] = {
