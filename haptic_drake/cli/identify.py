@@ -108,9 +108,11 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                       "classifier, controller in one Drake diagram) instead of replaying")
     live.add_argument("--between", default=None, choices=BETWEEN,
                       help="the object between grasps: keep (stays where the last grasp "
-                      "left it; default; a scenario's loop: {place: true, follow: true} "
-                      "puts it down and follows it, as an arm does), reset (back to its "
-                      "nominal pose), shuffle (seeded random offset within 5 mm and random yaw)")
+                      "left it; default: the hand puts it down and follows it, as an arm "
+                      "does, unless the scenario's loop sets place/follow, and the object "
+                      "rests on its own geometry, without scene.table.object_feet), reset "
+                      "(back to its nominal pose), shuffle (seeded random offset within 5 mm "
+                      "and random yaw)")
     live.add_argument("--meshcat", action="store_true",
                       help="watch it live in Meshcat, at real time (needs DRAKE_ALLOW_NETWORK "
                       "to allow meshcat)")

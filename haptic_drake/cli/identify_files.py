@@ -28,7 +28,7 @@ from haptic_drake.recognition.config import (
 )
 from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
-from haptic_drake.sim.placement import validate_between
+from haptic_drake.sim.placement import grasp_config_for, validate_between
 
 if TYPE_CHECKING:
     from pydrake.geometry import Meshcat
@@ -148,6 +148,7 @@ def identify_in_physics_from_files(
         if note is not None:
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
     loop = loop_for(loop or LoopCycleConfig(), between)  # keep: put down and follow
+    grasp_config = grasp_config_for(grasp_config or GraspConfig(), between)  # keep: no feet
     setup = physics_loop.make_physics_loop(_leave_out(train_dbs, leave_out), object_name,
                                            config, exploration, threshold,
                                            grasp_config=grasp_config, loop=loop,

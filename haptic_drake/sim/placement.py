@@ -16,6 +16,7 @@ does it while the hand is lifted clear (a Drake system cannot set another's stat
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from pydrake.multibody.math import SpatialVelocity
@@ -23,6 +24,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Body
 from pydrake.systems.framework import Context
 
+from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.errors import ConfigError
 from haptic_drake.sim.scene import object_pose
@@ -35,6 +37,24 @@ SHUFFLE_RADIUS = 0.005
 def validate_between(name: str) -> None:
     if name not in BETWEEN:
         raise ConfigError(f"unknown --between {name!r}; choose one of {', '.join(BETWEEN)}")
+
+
+def grasp_config_for(config: GraspConfig, between: str) -> GraspConfig:
+    """``config`` for a run with ``between``: for ``keep``, without the object feet.
+
+    The feet (``scene.table.object_feet``) stand a rigid object on three small patches
+    by filtering its own geometry against the table, which holds only while it stands
+    upright on them. ``reset`` and ``shuffle`` always put it back upright; under ``keep``
+    a grasp may tip it onto an edge or its side, and its own geometry would then pass
+    through the table (the potted meat can ended upside down inside it, held up by
+    its feet). So ``keep``'s objects rest on their own geometry, as a real one does:
+    slower steps, contacts within 1.1 mm / 1.3 deg of the feet's (benchmarks/README.md).
+    """
+    validate_between(between)
+    if between != "keep" or config.scene.table.object_feet is None:
+        return config
+    table = replace(config.scene.table, object_feet=None)
+    return replace(config, scene=replace(config.scene, table=table))
 
 
 def placement(between: str, seed: int, grasp: int,

@@ -1,0 +1,75 @@
+"""Under ``keep`` an object may be tipped over and must then rest on its own geometry:
+:func:`grasp_config_for` drops the object feet (which filter the object's own geometry
+against the table) for ``keep`` only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from haptic_drake.config import GraspConfig
+from haptic_drake.sim.placement import grasp_config_for
+from haptic_drake.sim.scene import add_grasp_scene
+
+CAN = "010_potted_meat_can"
+CAN_HEIGHT = 0.0785
+
+
+def test_keep_drops_the_feet_and_the_world_that_puts_it_back_keeps_them():
+    config = GraspConfig()
+    assert config.scene.table.object_feet is not None
+    keep = grasp_config_for(config, "keep")
+    assert keep.scene.table.object_feet is None
+    assert config.scene.table.object_feet is not None  # the caller's config is untouched
+    keep.scene.table.object_feet = config.scene.table.object_feet
+    assert keep == config  # nothing else changed
+    for between in ("reset", "shuffle"):
+        assert grasp_config_for(config, between) is config
+
+
+def test_identify_in_physics_with_keep_builds_the_scene_without_feet(monkeypatch):
+    from haptic_drake.cli import identify_files
+    from haptic_drake.diagrams import physics
+
+    seen = {}
+
+    class Built(Exception):
+        pass
+
+    def capture(*args, grasp_config=None, **kwargs):
+        seen["feet"] = grasp_config.scene.table.object_feet
+        raise Built
+
+    monkeypatch.setattr(physics, "make_physics_loop", capture)
+    ring = Path(__file__).resolve().parents[2] / "data" / "grasps_paper5_ring120x3.npz"
+    for between, has_feet in (("keep", False), ("shuffle", True)):
+        with pytest.raises(Built):
+            identify_files.identify_in_physics_from_files("mug", train=[ring], between=between)
+        assert (seen["feet"] is not None) == has_feet, between
+
+
+def _rest_upside_down(config: GraspConfig) -> float:
+    """Where the can's frame origin (its bottom's centre) is after 0.25 s put down upside
+    down on the table (m, z): its top rests on the table at its height."""
+    builder = DiagramBuilder()
+    scene = add_grasp_scene(builder, CAN, config.scene)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    plant = scene.plant
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(context, scene.object_body, RigidTransform(
+        RollPitchYaw(np.pi, 0.0, 0.0), [0.0, 0.0, CAN_HEIGHT + 0.001]))
+    simulator.AdvanceTo(0.25)
+    return float(plant.GetFreeBodyPose(context, scene.object_body).translation()[2])
+
+
+def test_a_can_turned_over_rests_on_the_table_only_without_the_feet():
+    # With the feet its own geometry passes through the table: it falls.
+    assert _rest_upside_down(GraspConfig()) < CAN_HEIGHT - 0.02
+    assert _rest_upside_down(grasp_config_for(GraspConfig(), "keep")) == pytest.approx(
+        CAN_HEIGHT, abs=0.002)
