@@ -3,6 +3,7 @@ recognition against replay on the same settings.
 
     nice python benchmarks/bench_closed_loop.py --timing --objects mug,foam_brick --grasps 6
     nice python benchmarks/bench_closed_loop.py --trials --seeds 5 --between shuffle
+    nice python benchmarks/bench_closed_loop.py --trials --seeds 5 --between keep
 
 ``--timing``: per object, the median wall time of (a) the plain grasp cycle
 (``GraspRunner.run``: the cycle's ``duration`` simulated, as benchmarks/bench_grasp.py),
@@ -18,7 +19,10 @@ three fingers.
 
 ``--trials``: objects x seeds in the closed loop (``--between``), and the same seeds in
 the replay diagram on the ring (the grasps trained on) and on the held-out database:
-grasps to decision, decisions, errors. Prints Markdown tables.
+grasps to decision, decisions, errors. Each trial is what ``identify --physics`` and
+``identify --replay`` run, on their default databases (the policy ring and held-out).
+Prints Markdown tables. (``--timing`` and ``--drift`` build the loop's physics by hand,
+on the paper ring, as measured before the station: benchmarks/README.md.)
 """
 
 from __future__ import annotations
@@ -31,7 +35,6 @@ import platform
 import statistics
 import subprocess
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,11 +46,12 @@ from pydrake.systems.primitives import ConstantVectorSource
 from haptic_drake.catalog import OBJECT_SET_HELP, resolve_objects
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import GraspPose
+from haptic_drake.cli.identify_files import identify_from_files, identify_in_physics_from_files
 from haptic_drake.data import load
+from haptic_drake.data.defaults import test_paths_for, train_paths_for
 from haptic_drake.diagrams import (
     PhysicsLoopRunner,
     build_physics_loop_diagram,
-    make_replay,
     train_recognition,
 )
 from haptic_drake.exploration import ExplorationController
@@ -220,36 +224,39 @@ def drift(objects: str, grasps: int) -> None:
 
 
 def trials(objects: str, seeds: int, between: str, budget: int, threshold: float,
-           method: str, explorations: str, train: list[Path]) -> None:
-    dbs = [load(p, check=False) for p in train]
-    ring = load(DATA / "grasps_ring360.npz", check=False)
-    heldout = load(DATA / "grasps_heldout100.npz", check=False)
-    base = RecognitionConfig()
-    config = replace(base, features=replace(base.features, method=method))
+           method: str, explorations: str, train: list[Path] | None) -> None:
+    """Each trial through the functions ``identify`` runs (``identify --physics`` and
+    ``identify --replay``), so the physics side gets what the verb gives ``--between``
+    (for ``keep``: the place, the following wrist, no object feet) and the replay side
+    the default test databases."""
+    names = [info.ycb_id for info in resolve_objects(objects)]
+    train = train or train_paths_for(names)
+    tests = test_paths_for(names)
     print(f"method {method}, threshold {threshold}, budget {budget}, seeds 0..{seeds - 1}, "
           f"train {[p.name for p in train]}, physics between grasps: {between}\n")
     print("| object | exploration | physics: grasps (median, mean) | decided / correct | "
-          "replay ring: grasps / correct | replay held-out: grasps / correct | physics s / grasp |")
-    print("|---|---|---|---|---|---|---|")
+          "replay ring: grasps / correct | replay held-out: grasps / correct | "
+          "physics grasps with < 2 fingers | physics s / grasp |")
+    print("|---|---|---|---|---|---|---|---|")
     totals: dict[str, list] = {}
     for strategy in explorations.split(","):
-        recognizer, predictions, yaws = train_recognition(dbs, config, strategy)
-        replays = {name: make_replay(dbs, db, config, strategy, threshold).runner
-                   for name, db in (("ring", ring), ("heldout", heldout))}
-        for info in resolve_objects(objects):
-            runner = PhysicsLoopRunner(build_physics_loop_diagram(
-                recognizer, info.ycb_id, strategy, predictions, threshold, yaws))
-            phys = [runner.run(seed=s, budget=budget, between=between) for s in range(seeds)]
-            rep = {k: [r.run(info.ycb_id, seed=s, budget=budget) for s in range(seeds)]
-                   for k, r in replays.items()}
+        for name in names:
+            common = dict(method=method, exploration=strategy, threshold=threshold,
+                          budget=budget, train=train)
+            phys = [identify_in_physics_from_files(name, seed=s, between=between, **common)[0]
+                    for s in range(seeds)]
+            rep = {k: [identify_from_files(name, seed=s, replay=path, **common)[0]
+                       for s in range(seeds)] for k, path in tests.items()}
             g = [t.grasps for t in phys]
             walls = [w for t in phys for w in t.wall_times_s]
+            ignored = sum(t.grasps_ignored for t in phys)
             cell = {k: f"{statistics.mean(t.grasps for t in v):.1f} / "
                        f"{sum(t.correct for t in v)} of {seeds}" for k, v in rep.items()}
-            print(f"| {info.ycb_id} | {strategy} | {statistics.median(g):.0f}, "
+            print(f"| {name} | {strategy} | {statistics.median(g):.0f}, "
                   f"{statistics.mean(g):.1f} | {sum(t.decided for t in phys)} / "
                   f"{sum(t.correct for t in phys)} of {seeds} | {cell['ring']} | "
-                  f"{cell['heldout']} | {statistics.median(walls):.2f} |", flush=True)
+                  f"{cell['heldout']} | {ignored}/{sum(g)} | {statistics.median(walls):.2f} |",
+                  flush=True)
             for key, runs in (("physics", phys), ("ring", rep["ring"]), ("heldout", rep["heldout"])):
                 totals.setdefault(f"{strategy} {key}", []).extend(runs)
     print("\n| exploration, source | trials | mean grasps | decided | errors (decided wrong) |")
@@ -275,17 +282,17 @@ def main() -> None:
     parser.add_argument("--method", default="PN")
     parser.add_argument("--explorations", default="passive")
     parser.add_argument("--train", type=Path, action="append",
-                        help="training database (repeatable; default the committed ring)")
+                        help="training database (repeatable; --trials: default the one "
+                        "identify uses for the objects; --timing: the paper ring)")
     args = parser.parse_args()
-    train = args.train or [DATA / "grasps_ring360.npz"]
     print(f"machine: {machine()}\n")
     if args.timing:
-        timing(args.objects, args.grasps, train)
+        timing(args.objects, args.grasps, args.train or [DATA / "grasps_ring360.npz"])
     if args.drift:
         drift(args.objects, args.grasps)
     if args.trials:
         trials(args.objects, args.seeds, args.between, args.budget, args.threshold,
-               args.method, args.explorations, train)
+               args.method, args.explorations, args.train)
 
 
 if __name__ == "__main__":
