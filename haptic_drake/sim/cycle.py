@@ -15,11 +15,12 @@ moment it latches the next yaw (``u = 0``):
 4. ``rise``: up by ``lift`` again, then hold until the next latch; the object may be put
    back here (``reset``/``shuffle``) and the next yaw is chosen here.
 
-Two options a real robot has (``LoopCycleConfig``): ``place`` puts the object down before
+Three options a real robot has (``LoopCycleConfig``): ``place`` puts the object down before
 opening, lowering it until the wrist feels the support take its weight (the approach
 servo's force, :func:`support_took_load`); ``follow`` re-centres the hand over the
 object at each latch, on a measured position (an ObjectCentreSensor), on a wrist that
-also slides in x and y.
+also slides in x and y; ``place_home`` carries the held object back to where the run
+found it while placing it (:func:`home_carry`).
 
 The whole loop cycle lasts ``period``; the fingers have from the read to the next
 approach (``release + retreat + rise + hold + turn + descend``) to open, which the
@@ -131,6 +132,21 @@ class LoopCycleConfig:
     object is, not about a fixed axis, as an arm over a table would. None (the
     default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
     ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
+    place_home: Optional[bool] = None
+    """Put the object down at home, where the run found it (the wrist's axis at the start,
+    x = y = 0), instead of where the grasp holds it: at the read the hand reads where the
+    object is (the ObjectCentreSensor) and, while it lowers, carries it back by that much,
+    at most ``place_home_step``. Each grasp moves the object by up to the palm's offset
+    (it is pulled to where the fingers meet), so without it the object walks away, a
+    random walk of 5-20 mm steps, out of reach after some tens of grasps; a robot that
+    tidies up puts it back. Needs ``place`` and ``follow`` (the planar wrist). None (the
+    default): on for ``keep`` when both are."""
+    place_home_step: float = 0.03
+    """The farthest one place carries the object (m): a gentle carry (peak 0.18 m/s over
+    ``place_carry_time``); an object farther away comes home over several grasps."""
+    place_carry_time: float = 16.0 / 64.0
+    """How long the carry takes, from the read (s): within the lowering
+    (``place_lower_time``), done before the object reaches the support."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -158,16 +174,31 @@ class LoopCycleConfig:
         if self.place and self.place_lower_time <= PLACE_WATCH_FROM:
             raise ConfigError(f"loop.place_lower_time must be > {PLACE_WATCH_FROM:g} s "
                               "(the lowering's speed-up)")
+        if self.place_home:
+            if not (self.place and self.follow):
+                raise ConfigError("loop.place_home needs loop.place and loop.follow (it "
+                                  "carries the object on the planar wrist while placing it)")
+            if self.place_home_step <= 0:
+                raise ConfigError(f"loop.place_home_step must be > 0, got {self.place_home_step:g} m")
+            ratio = self.place_carry_time / time_step
+            if (not 0 < self.place_carry_time <= self.place_lower_time
+                    or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
+                raise ConfigError(
+                    f"loop.place_carry_time {self.place_carry_time:g} s must be a positive "
+                    f"multiple of the plant time_step {time_step:.9g} s, at most "
+                    f"loop.place_lower_time {self.place_lower_time:g} s")
 
 
 def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
     """``loop`` with its unset levers (``place``, ``follow``: None) decided for a run with
     ``between``: on for ``keep`` (the object stays where the hand left it, so the hand
-    puts it down and follows it, as a robot does), off for ``reset`` and ``shuffle``
+    puts it down, at home, and follows it, as a robot does), off for ``reset`` and ``shuffle``
     (the world puts it back; their runs stay what they were)."""
     keep = between == "keep"
-    return replace(loop, place=keep if loop.place is None else loop.place,
-                   follow=keep if loop.follow is None else loop.follow)
+    place = keep if loop.place is None else loop.place
+    follow = keep if loop.follow is None else loop.follow
+    home = keep and place and follow if loop.place_home is None else loop.place_home
+    return replace(loop, place=place, follow=follow, place_home=home)
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:
@@ -295,10 +326,25 @@ def loop_setpoints(
 
 def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray) -> np.ndarray:
     """The planar wrist's desired state [x, y, vx, vy] ``u`` s after a latch that moves
-    it from ``centre[:2]`` to ``centre[2:]`` (m): while the hand turns, lifted clear."""
-    s, ds = smoothstep(u / timing.loop.turn_time)
-    step = centre[2:] - centre[:2]
-    return np.concatenate([centre[:2] + step * s, step * (ds / timing.loop.turn_time)])
+    it from ``centre[:2]`` to ``centre[2:4]`` (m): while the hand turns, lifted clear;
+    then, with ``loop.place_home``, from the read it carries the held object by
+    ``centre[4:6]`` over ``place_carry_time``."""
+    loop = timing.loop
+    s, ds = smoothstep(u / loop.turn_time)
+    step = centre[2:4] - centre[:2]
+    at, rate = centre[:2] + step * s, step * (ds / loop.turn_time)
+    if len(centre) > 4 and u > timing.read:
+        k, dk = smoothstep((u - timing.read) / loop.place_carry_time)
+        at, rate = at + centre[4:6] * k, rate + centre[4:6] * (dk / loop.place_carry_time)
+    return np.concatenate([at, rate])
+
+
+def home_carry(centre: np.ndarray, limit: float) -> np.ndarray:
+    """The carry that brings an object held with its centre at ``centre`` (x, y, m) home
+    to x = y = 0, at most ``limit`` long (m)."""
+    carry = -np.asarray(centre, dtype=float)
+    length = float(np.hypot(*carry))
+    return carry * (limit / length) if length > limit else carry
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -327,7 +373,8 @@ class GraspCycler(LeafSystem):
             axis (N; its actuation, from the plant's net actuation), watched during the
             place phase (unconnected: the place lowers by the height alone).
         object_centre (2): where the object is (m, x and y in W, an ObjectCentreSensor's),
-            read at each latch when ``loop.follow`` (unconnected: the hand stays put).
+            read at each latch when ``loop.follow``, and at the read with
+            ``loop.place_home`` (unconnected: the hand stays put).
     Output ports:
         grip (4): for :class:`BarrettHandDriver`'s grip input.
         wrist_desired_state (4): yaw, approach and their rates, for the wrist servos.
@@ -342,13 +389,14 @@ class GraspCycler(LeafSystem):
     State: discrete [latch time, yaw from, yaw to, wrist slide at the latch, wrist
         offset, lift, action], [grasps read], the place's [depth to stop at, depth
         bound, load held at the read, force-aware 0/1] and the planar wrist's [x, y
-        from, x, y to]; abstract: the contacts and the hand's reading of the last read.
+        from, x, y to, carry x, y]; abstract: the contacts and the hand's reading of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
         counts the grasp. Both also forced. With ``loop.place``: a discrete update at the
-        read latches the place's depth and load, and one every plant step watches the
-        load while lowering (it stops the lowering where the support took the load).
+        read latches the place's depth and load (and, with ``loop.place_home``, the carry
+        home), and one every plant step watches the load while lowering (it stops the
+        lowering where the support took the load).
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
         the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
         actions (default: the approach alone) and ``start_offset`` the wrist offset of
@@ -413,7 +461,7 @@ class GraspCycler(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_place)
         # The planar wrist (loop.follow): from where it was to the centre latched.
         self._centre_in = self.DeclareVectorInputPort("object_centre", 2)
-        self._centre = self.DeclareDiscreteState(np.zeros(4))
+        self._centre = self.DeclareDiscreteState(np.zeros(6))  # from, to, carry
         self.DeclareVectorOutputPort(
             "planar_desired_state", 4, self._calc_planar,
             prerequisites_of_calc={self.time_ticket(), self.discrete_state_ticket(self._cycle),
@@ -460,8 +508,9 @@ class GraspCycler(LeafSystem):
             [context.get_time(), yaw_now, yaw_to, slide_now, new_offset, new_lift, k]))
         if self._timing.loop.follow and self._centre_in.HasValue(context):
             centre = context.get_discrete_state(self._centre).get_value()
+            here = centre[2:4] + centre[4:6]  # where the last cycle left the planar wrist
             state.set_value(self._centre, np.concatenate(
-                [centre[2:], self._centre_in.Eval(context)]))
+                [here, self._centre_in.Eval(context), np.zeros(2)]))
 
     def _read_out(self, context: Context, state: State) -> None:
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
@@ -487,6 +536,10 @@ class GraspCycler(LeafSystem):
         loop = self._timing.loop
         height = float(self._height_in.Eval(context)[0]) if self._height_in.HasValue(context) else 0.0
         lower = self.plan.approaches[self.action(context)].direction == "top"
+        if loop.place_home and self._centre_in.HasValue(context):  # carry it home
+            centre = context.get_discrete_state(self._centre).get_value()
+            state.set_value(self._centre, np.concatenate(
+                [centre[:4], home_carry(self._centre_in.Eval(context), loop.place_home_step)]))
         if not self._force_in.HasValue(context):  # by the height alone
             depth = max(0.0, height - loop.place_margin) if lower else 0.0
             state.set_value(self._place, np.array([depth, 0.0, 0.0, 0.0]))

@@ -120,3 +120,69 @@ def test_unset_levers_are_on_for_keep_only_and_set_ones_stay():
         assert other.place is False and other.follow is False
     chosen = loop_for(LoopCycleConfig(place=False, follow=True), "keep")
     assert chosen.place is False and chosen.follow is True
+
+
+# --- place_home: put the object down where the run found it --------------------------
+
+HOME = LoopCycleConfig(place=True, follow=True, place_home=True)
+
+
+def test_the_carry_home_is_the_way_back_clipped_to_one_step():
+    from haptic_drake.sim.cycle import home_carry
+
+    np.testing.assert_allclose(home_carry([0.01, -0.02], 0.03), [-0.01, 0.02])
+    far = home_carry([0.3, 0.4], 0.03)
+    np.testing.assert_allclose(far, [-0.018, -0.024])
+    assert np.hypot(*far) == pytest.approx(0.03)
+
+
+def test_the_planar_setpoint_carries_from_the_read_over_the_carry_time():
+    timing = LoopTiming(HOME, CYCLE)
+    centre = np.array([0.0, 0.0, 0.02, -0.01, -0.005, 0.004])
+    np.testing.assert_allclose(planar_setpoint(timing.read, timing, centre), [0.02, -0.01, 0, 0])
+    mid = planar_setpoint(timing.read + 0.5 * HOME.place_carry_time, timing, centre)
+    np.testing.assert_allclose(mid[:2], [0.0175, -0.008])
+    assert mid[2] < 0 < mid[3]  # moving home
+    done = planar_setpoint(timing.read + HOME.place_carry_time, timing, centre)
+    np.testing.assert_allclose(done, [0.015, -0.006, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(planar_setpoint(timing.period - 1e-6, timing, centre), done,
+                               atol=1e-12)
+
+
+def test_place_home_is_on_for_keep_when_it_can_be_and_needs_the_place_and_the_follow():
+    from haptic_drake.errors import ConfigError
+    from haptic_drake.sim.cycle import loop_for
+
+    assert loop_for(LoopCycleConfig(), "keep").place_home is True
+    assert loop_for(LoopCycleConfig(follow=False), "keep").place_home is False
+    assert loop_for(LoopCycleConfig(place_home=False), "keep").place_home is False
+    for between in ("reset", "shuffle"):
+        assert loop_for(LoopCycleConfig(), between).place_home is False
+    with pytest.raises(ConfigError, match="place_home needs loop.place and loop.follow"):
+        LoopCycleConfig(place=True, place_home=True).validate()
+    with pytest.raises(ConfigError, match="place_carry_time"):
+        LoopCycleConfig(place=True, follow=True, place_home=True, place_carry_time=1.0).validate()
+
+
+def _distance_after_keep_grasps(home: bool, grasps: int) -> float:
+    from haptic_drake.sim.cycle import loop_for
+    from haptic_drake.sim.placement import grasp_config_for
+    from haptic_drake.sim.station import GraspStation
+
+    station = GraspStation("potted_meat_can", config=grasp_config_for(GraspConfig(), "keep"),
+                           loop=loop_for(LoopCycleConfig(place_home=home), "keep"))
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    rng = np.random.default_rng(0)
+    for k in range(grasps):
+        station.GetInputPort("wrist.yaw_command").FixValue(context, [rng.uniform(0, 2 * np.pi)])
+        simulator.AdvanceTo((k + 1) * station.schedule.period)
+    plant = station.scene.plant
+    X = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context), station.scene.object_body)
+    return float(np.hypot(*X.translation()[:2]))
+
+
+def test_keep_puts_the_object_back_home_where_without_it_it_walks_away():
+    # Measured: 7 mm from home after 6 grasps with place_home, 45 mm without.
+    assert _distance_after_keep_grasps(True, 6) < 0.015
+    assert _distance_after_keep_grasps(False, 6) > 0.03
