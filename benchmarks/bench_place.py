@@ -5,7 +5,8 @@ three fingers on it.
     nice -n 19 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --no-place --no-follow
     nice -n 19 python benchmarks/bench_place.py --objects ycb20 --grasps 30 --place --follow
 
-``--place``: ``loop.place`` (in the GraspStation the lowering stops when the wrist feels
+``--no-feet``: ``scene.table.object_feet = None`` (rigid objects rest on their own
+geometry, as keep runs will). ``--place``: ``loop.place`` (in the GraspStation the lowering stops when the wrist feels
 the support take the load); ``--follow``: ``loop.follow`` (the hand re-centres over the
 object at each latch). ``--trace OBJECT`` prints one grasp's lowering (load, depth,
 object height per plant step), the measurement behind ``loop.place_release``.
@@ -31,15 +32,19 @@ from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
 from haptic_drake.catalog import OBJECT_SET_HELP, resolve_objects
+from haptic_drake.config import GraspConfig
 from haptic_drake.sim.cycle import LoopCycleConfig
 from haptic_drake.sim.station import GraspStation
 
 
 def run(object_id: str, grasps: int, place: bool, seed: int = 0,
         margin: float = LoopCycleConfig.place_margin,
-        follow: bool = False) -> tuple[np.ndarray, list[int]]:
-    station = GraspStation(object_id, loop=LoopCycleConfig(place=place, place_margin=margin,
-                                                           follow=follow))
+        follow: bool = False, feet: bool = True) -> tuple[np.ndarray, list[int]]:
+    config = GraspConfig()
+    if not feet:  # rigid objects rest on their own geometry (no scene.table.object_feet)
+        config.scene.table.object_feet = None
+    station = GraspStation(object_id, config=config,
+                           loop=LoopCycleConfig(place=place, place_margin=margin, follow=follow))
     simulator = Simulator(station)
     simulator.set_target_realtime_rate(0.0)
     context = simulator.get_mutable_context()  # the default Context: the start state
@@ -100,6 +105,9 @@ def main() -> None:
                         "is let go, without a force reading)")
     parser.add_argument("--follow", action=argparse.BooleanOptionalAction, default=False,
                         help="loop.follow: re-centre the hand over the object at each latch")
+    parser.add_argument("--no-feet", action="store_true",
+                        help="scene.table.object_feet = None: rigid objects rest on their own "
+                        "geometry (balls never get feet)")
     parser.add_argument("--trace", metavar="OBJECT", help="print one grasp's lowering and stop")
     args = parser.parse_args()
     if args.trace:
@@ -108,13 +116,14 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"load {' '.join(f'{x:.1f}' for x in os.getloadavg())}, "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; place {args.place}, "
-          f"margin {args.margin:g} m, follow {args.follow}\n")
+          f"margin {args.margin:g} m, follow {args.follow}, "
+          f"feet {not args.no_feet}\n")
     print("| object | drift per grasp mm / deg | after the last grasp mm / deg | largest mm | "
           "largest tilt deg | all 3 fingers |")
     print("|---|---|---|---|---|---|")
     for info in resolve_objects(args.objects):
         poses, valid = run(info.ycb_id, args.grasps, args.place, margin=args.margin,
-                           follow=args.follow)
+                           follow=args.follow, feet=not args.no_feet)
         planar = np.hypot(poses[:, 0], poses[:, 1]) * 1000
         step = np.hypot(*np.diff(poses[:, :2], axis=0).T) * 1000
         turn = np.abs((np.diff(poses[:, 4]) + 180.0) % 360.0 - 180.0)
