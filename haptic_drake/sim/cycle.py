@@ -142,11 +142,13 @@ class LoopCycleConfig:
     tidies up puts it back. Needs ``place`` and ``follow`` (the planar wrist). None (the
     default): on for ``keep`` when both are."""
     place_home_step: float = 0.03
-    """The farthest one place carries the object (m): a gentle carry (peak 0.18 m/s over
+    """The farthest one place carries the object (m): a gentle carry (peak 0.12 m/s over
     ``place_carry_time``); an object farther away comes home over several grasps."""
-    place_carry_time: float = 16.0 / 64.0
-    """How long the carry takes, from the read (s): within the lowering
-    (``place_lower_time``), done before the object reaches the support."""
+    place_carry_time: float = 24.0 / 64.0
+    """How long the carry takes, from the read (s), at most ``place_lower_time``. The
+    whole lowering: carried in 16/64 s the 200 mm wood block, held near its top, swung
+    over (tilt 90 deg, 22 of 30 three-finger grasps); in 24/64 s it stays within 9 deg
+    (30 of 30; benchmarks/README.md)."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
