@@ -21,8 +21,10 @@ from pathlib import Path
 from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
+from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import load_recognition_config, make_physics_loop
-from haptic_drake.sim.placement import BETWEEN
+from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
+from haptic_drake.sim.placement import BETWEEN, grasp_config_for
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,8 +50,11 @@ def main(argv: list[str] | None = None) -> int:
         meshcat = start_meshcat()
     config = load_recognition_config(method=args.method)
     train = [load(p, check=False) for p in (args.train or [default_path(RING)])]
+    # What --between needs, as identify --physics gives it (keep: put down at home,
+    # followed, on the object's own geometry).
     setup = make_physics_loop(train, args.object, config, args.exploration, args.threshold,
-                              meshcat=meshcat)
+                              grasp_config=grasp_config_for(GraspConfig(), args.between),
+                              loop=loop_for(LoopCycleConfig(), args.between), meshcat=meshcat)
     runner = setup.runner
     if args.graphviz is not None:
         args.graphviz.write_text(runner.parts.diagram.GetGraphvizString(max_depth=2))
