@@ -20,7 +20,12 @@ opening, lowering it until the wrist feels the support take its weight (the appr
 servo's force, :func:`support_took_load`); ``follow`` re-centres the hand over the
 object at each latch, on a measured position (an ObjectCentreSensor), on a wrist that
 also slides in x and y; ``place_home`` carries the held object back to where the run
-found it while placing it (:func:`home_carry`).
+found it while placing it (:func:`home_carry`). With the driver's motor angles measured
+(the GraspStation connects them with ``place``), the place lets go gently: each finger
+opens slowly from its measured motor angle until its proximal joint has opened a little
+(:func:`slow_open_times`, :func:`gentle_open`) while the wrist rises a little, then at
+full speed; and ``follow`` leads an object that still rolls by its measured velocity
+(:func:`follow_velocity`).
 
 The whole loop cycle lasts ``period``; the fingers have from the read to the next
 approach (``release + retreat + rise + hold + turn + descend``) to open, which the
@@ -111,6 +116,36 @@ class LoopCycleConfig:
     place_open_time: float = 32.0 / 64.0
     """Long enough for the fingers to open past the object before the hand retracts
     (they go on opening while it retracts, turns and descends)."""
+    place_open_speed: float = 1.0
+    """The gentle release (with the driver's motor angles measured: the GraspCycler's
+    ``motor`` connected, as the GraspStation does with ``place``): the fingers open
+    from the motor angles measured at the open's start at this speed (rad/s, motor
+    units) for ``place_slow_time``, then at the driver's full speed. At the read a
+    small ball's fingers have all broken away (TorqueSwitch) and squeeze it with
+    16-30 N; opening at full speed swings only the distals, whose tips slide down the
+    ball and press it into the table, then the clutches re-engage unevenly and it
+    squirts out at 300-440 mm/s (benchmarks/README.md, "Why the balls still leave the
+    table"). Opened slowly (and with the wrist rising, ``place_open_rise``) the tips
+    let go of it without a push. Without a motor reading: at once, as before."""
+    place_open_clear: float = 0.1
+    """The slow opening of each finger lasts until its proximal joint has opened by this
+    much (rad) from where the encoders read it at the open's start: until its motor,
+    opening at ``place_open_speed``, is this far below that proximal angle (a broken-away
+    finger's clutch re-engages at its breakaway angle, about the proximal's; then the
+    proximal pulls the tip away from the object). The golf ball's fingers then open
+    slowly for 0.43-0.54 s; a finger that closed without breaking away opens slowly for
+    only ``place_open_clear / place_open_speed``. Switched to full speed at a fixed
+    0.375 s the golf ball and the racquetball were flung again (benchmarks/README.md)."""
+    place_slow_time: float = 32.0 / 64.0
+    """The slow opening lasts at most this long (s, at most ``place_open_time``): the
+    fingers then have the retreat, rise, turn and descent (0.44 s) and
+    ``place_open_time - place_slow_time`` to open at full speed before the next grasp."""
+    place_open_rise: float = 0.01
+    """With the gentle release: how far the wrist rises (m, back along the approach)
+    over ``place_rise_time`` from the open's start, so the opening fingertips do not
+    push the object down into the support; the retreat starts from there."""
+    place_rise_time: float = 8.0 / 64.0
+    """How long that rise takes (s, smoothstep, at most ``place_open_time``)."""
     place_margin: float = 0.001
     """Without a force reading: the object is lowered to this far above where it rests
     (m), a last millimetre of drop rather than pressing it into the support."""
@@ -132,6 +167,24 @@ class LoopCycleConfig:
     object is, not about a fixed axis, as an arm over a table would. None (the
     default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
     ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
+    follow_lead: float = 32.0 / 64.0
+    """With ``place`` and ``follow``: follow a rolling object. A ball let go of rolls on
+    at 5-65 mm/s (nothing in the simulation brakes a rolling sphere), 10-40 mm by the
+    time the fingers close on it, so a hand centred where it was at the latch pushes it
+    away with one finger (with the ball stopped at each latch, the golf ball had three
+    fingers at every grasp; benchmarks/README.md). The hand reads the object's centre
+    over ``follow_lead_window`` before the latch and, when it moves steadily, its planar
+    wrist moves on with that velocity for this long after the latch (s, on the plant's
+    step grid; 0: off), at most ``follow_lead_step`` in all."""
+    follow_lead_window: float = 8.0 / 64.0
+    """The centre is read this long before the latch, half as long before and at it (s,
+    a multiple of 2/512, at most the hold and rise before the latch); the object moves
+    steadily when both halves' velocities point the same way and differ by at most a
+    factor of 2: a ball rolls, a tall block that rocks on its edge (its centre swinging
+    back and forth) is not led (with a lead from two readings 1/64 s apart the wood
+    block lost three of fifteen grasps)."""
+    follow_lead_step: float = 0.05
+    """The farthest the follow's lead moves the hand (m)."""
     place_home: Optional[bool] = None
     """Put the object down at home, where the run found it (the wrist's axis at the start,
     x = y = 0), instead of where the grasp holds it: at the read the hand reads where the
@@ -173,9 +226,43 @@ class LoopCycleConfig:
             raise ConfigError(f"loop.place_release must be in (0, 1), got {self.place_release:g}")
         if self.place_min_load < 0:
             raise ConfigError(f"loop.place_min_load must be >= 0, got {self.place_min_load:g} N")
+        if self.place:
+            for name in ("place_slow_time", "place_rise_time"):
+                value = getattr(self, name)
+                ratio = value / time_step
+                if (not 0 < value <= self.place_open_time
+                        or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
+                    raise ConfigError(
+                        f"loop.{name} {value:g} s must be a positive multiple of the plant "
+                        f"time_step {time_step:.9g} s, at most loop.place_open_time "
+                        f"{self.place_open_time:g} s")
+            if self.place_open_clear < 0:
+                raise ConfigError(
+                    f"loop.place_open_clear must be >= 0, got {self.place_open_clear:g} rad")
+            if self.place_open_speed <= 0:
+                raise ConfigError(
+                    f"loop.place_open_speed must be > 0, got {self.place_open_speed:g} rad/s")
+            if self.place_open_rise < 0:
+                raise ConfigError(
+                    f"loop.place_open_rise must be >= 0, got {self.place_open_rise:g} m")
         if self.place and self.place_lower_time <= PLACE_WATCH_FROM:
             raise ConfigError(f"loop.place_lower_time must be > {PLACE_WATCH_FROM:g} s "
                               "(the lowering's speed-up)")
+        if self.place and self.follow:
+            ratio = self.follow_lead / time_step
+            if self.follow_lead < 0 or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
+                raise ConfigError(f"loop.follow_lead {self.follow_lead:g} s must be >= 0, a "
+                                  f"multiple of the plant time_step {time_step:.9g} s")
+            ratio = self.follow_lead_window / (2.0 * time_step)
+            if (not 0 < self.follow_lead_window <= self.rise_time + 2.0 * self.choose_lead
+                    or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
+                raise ConfigError(
+                    f"loop.follow_lead_window {self.follow_lead_window:g} s must be a positive "
+                    f"multiple of twice the plant time_step, at most loop.rise_time + "
+                    f"2 loop.choose_lead")
+            if self.follow_lead_step < 0:
+                raise ConfigError(
+                    f"loop.follow_lead_step must be >= 0, got {self.follow_lead_step:g} m")
         if self.place_home:
             if not (self.place and self.follow):
                 raise ConfigError("loop.place_home needs loop.place and loop.follow (it "
@@ -261,16 +348,37 @@ class LoopTiming:
         return 2.0 * self.loop.choose_lead
 
 
+def slow_open_times(motor: np.ndarray, proximal: np.ndarray, clear: float, speed: float,
+                    longest: float) -> np.ndarray:
+    """How long each finger opens slowly (s): until its motor, from ``motor`` at
+    ``speed`` (rad/s), is ``clear`` (rad) below its proximal joint's angle ``proximal``
+    (both measured at the open's start), at most ``longest``; ``longest`` where the
+    proximal angle is unknown (NaN)."""
+    times = (np.asarray(motor, dtype=float) - np.asarray(proximal, dtype=float) + clear) / speed
+    return np.clip(np.where(np.isnan(times), longest, times), 0.0, longest)
+
+
+def gentle_open(s: float, motor: np.ndarray, speed: float, slow_times: np.ndarray) -> np.ndarray:
+    """The fingers' motor targets (3) ``s`` s into the gentle release that opens from
+    the motor angles ``motor`` measured at its start: down at ``speed`` (rad/s, never
+    below 0) for each finger's ``slow_times`` (:func:`slow_open_times`), then 0 (the
+    driver opens it at its full speed)."""
+    return np.where(s < slow_times, np.maximum(motor - speed * max(s, 0.0), 0.0), 0.0)
+
+
 def place_setpoints(
     s: float, timing: LoopTiming, approach: ApproachConfig, yaw: float, depth: float,
-    offset: float = 0.0, bound: float | None = None,
+    offset: float = 0.0, bound: float | None = None, open_from: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The place phase, ``s`` s after the read: still closed, the hand goes ``depth``
     (m) further along the approach (down, for a top approach) so the object it lifted
     rests on the support again; then it opens, standing still; then it retracts from
     there to the cycle's start as the grasp cycle's retreat does. ``bound``: the
     force-aware lowering (:func:`lowering` toward ``bound``, stopped at ``depth``);
-    None: a smoothstep to ``depth``."""
+    None: a smoothstep to ``depth``. ``open_from``: the motor angles (3) measured at the
+    open's start and each finger's slow time (3), for the gentle release
+    (:func:`gentle_open`, the wrist rising
+    ``place_open_rise`` meanwhile); None: open at once, standing still."""
     loop, cycle = timing.loop, timing.cycle
     standoff = approach.standoff
     if s < loop.place_lower_time:
@@ -284,10 +392,19 @@ def place_setpoints(
                                  depth * dk / loop.place_lower_time])
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     s -= loop.place_lower_time
-    if s < loop.place_open_time:
-        return open_grip, np.array([yaw, offset + standoff + depth, 0.0, 0.0])
-    k, dk = smoothstep((s - loop.place_open_time) / cycle.retreat_time)
     reach = standoff + depth
+    if open_from is not None:
+        reach -= loop.place_open_rise
+    if s < loop.place_open_time:
+        if open_from is None:
+            return open_grip, np.array([yaw, offset + reach, 0.0, 0.0])
+        grip = open_grip.copy()
+        grip[:3] = gentle_open(s, open_from[:3], loop.place_open_speed, open_from[3:6])
+        k, dk = smoothstep(min(s / loop.place_rise_time, 1.0))
+        rise = loop.place_open_rise
+        return grip, np.array([yaw, offset + reach + rise * (1.0 - k), 0.0,
+                               -rise * dk / loop.place_rise_time])
+    k, dk = smoothstep((s - loop.place_open_time) / cycle.retreat_time)
     return open_grip, np.array([yaw, offset + reach * (1.0 - k), 0.0,
                                 -reach * dk / cycle.retreat_time])
 
@@ -296,20 +413,22 @@ def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
     yaw_from: float, yaw_to: float, place_depth: float = 0.0,
     offset: float = 0.0, slide_from: float | None = None, place_bound: float | None = None,
+    open_from: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
     the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
     (``place_depth``: how far the place phase lowers the object, m). ``offset``: the
     cycle's wrist offset (the measured height, m along the approach); ``slide_from``:
     where the wrist was at the latch (default: lifted above this cycle's start, ``offset
-    - lift``), from where it moves there while turning."""
+    - lift``), from where it moves there while turning; ``open_from``: the gentle
+    release's measured motor angles (:func:`place_setpoints`)."""
     loop, cycle = timing.loop, timing.cycle
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     lifted = offset - lift
     if timing.grasp_start <= u < timing.rise_start:
         if loop.place and u >= timing.read:
             return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset,
-                                   place_bound)
+                                   place_bound, open_from)
         return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
@@ -328,17 +447,38 @@ def loop_setpoints(
 
 def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray) -> np.ndarray:
     """The planar wrist's desired state [x, y, vx, vy] ``u`` s after a latch that moves
-    it from ``centre[:2]`` to ``centre[2:4]`` (m): while the hand turns, lifted clear;
-    then, with ``loop.place_home``, from the read it carries the held object by
+    it from ``centre[:2]`` to ``centre[2:4]`` (m): while the hand turns, lifted clear,
+    and on at the object's velocity ``centre[6:8]`` (m/s) for ``loop.follow_lead``; then,
+    with ``loop.place_home``, from the read it carries the held object by
     ``centre[4:6]`` over ``place_carry_time``."""
     loop = timing.loop
     s, ds = smoothstep(u / loop.turn_time)
     step = centre[2:4] - centre[:2]
     at, rate = centre[:2] + step * s, step * (ds / loop.turn_time)
+    if len(centre) > 6:  # the lead: on with the object's velocity
+        at = at + centre[6:8] * min(u, loop.follow_lead)
+        if u < loop.follow_lead:
+            rate = rate + centre[6:8]
     if len(centre) > 4 and u > timing.read:
         k, dk = smoothstep((u - timing.read) / loop.place_carry_time)
         at, rate = at + centre[4:6] * k, rate + centre[4:6] * (dk / loop.place_carry_time)
     return np.concatenate([at, rate])
+
+
+def follow_velocity(first: np.ndarray, middle: np.ndarray, now: np.ndarray, window: float,
+                    lead: float, limit: float) -> np.ndarray:
+    """The object's steady planar velocity (m/s) from three centre readings over
+    ``window`` s (its start, middle and end), scaled down so that ``lead`` s of it moves
+    at most ``limit`` m; zero unless both halves' velocities point the same way and
+    differ by at most a factor of 2 (a rocking object's centre swings back)."""
+    a = np.asarray(middle, dtype=float) - np.asarray(first, dtype=float)
+    b = np.asarray(now, dtype=float) - np.asarray(middle, dtype=float)
+    na, nb = float(np.hypot(*a)), float(np.hypot(*b))
+    if na == 0.0 or nb == 0.0 or float(a @ b) <= 0.0 or max(na, nb) > 2.0 * min(na, nb):
+        return np.zeros(2)
+    velocity = (a + b) / window
+    shift = float(np.hypot(*velocity)) * lead
+    return velocity * (limit / shift) if shift > limit else velocity
 
 
 def home_carry(centre: np.ndarray, limit: float) -> np.ndarray:
@@ -377,6 +517,9 @@ class GraspCycler(LeafSystem):
         object_centre (2): where the object is (m, x and y in W, an ObjectCentreSensor's),
             read at each latch when ``loop.follow``, and at the read with
             ``loop.place_home`` (unconnected: the hand stays put).
+        motor (3): the finger motors' angles (the BarrettHandDriver's ``motor``, its
+            encoders), latched at the open's start for the gentle release
+            (``loop.place_open_speed``; unconnected: the hand opens at once).
     Output ports:
         grip (4): for :class:`BarrettHandDriver`'s grip input.
         wrist_desired_state (4): yaw, approach and their rates, for the wrist servos.
@@ -390,15 +533,17 @@ class GraspCycler(LeafSystem):
             (``loop.follow``): to the centre latched, while the hand turns.
     State: discrete [latch time, yaw from, yaw to, wrist slide at the latch, wrist
         offset, lift, action], [grasps read], the place's [depth to stop at, depth
-        bound, load held at the read, force-aware 0/1] and the planar wrist's [x, y
-        from, x, y to, carry x, y]; abstract: the contacts and the hand's reading of the last read.
+        bound, load held at the read, force-aware 0/1], the planar wrist's [x, y
+        from, x, y to, carry x, y] and the release's [motor angles at the open's start,
+        measured 0/1]; abstract: the contacts and the hand's reading of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
         counts the grasp. Both also forced. With ``loop.place``: a discrete update at the
         read latches the place's depth and load (and, with ``loop.place_home``, the carry
         home), and one every plant step watches the load while lowering (it stops the
-        lowering where the support took the load).
+        lowering where the support took the load); one at the open's start latches the
+        motor angles and, from them and the proximal joints', each finger's slow time.
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
         the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
         actions (default: the approach alone) and ``start_offset`` the wrist offset of
@@ -439,8 +584,12 @@ class GraspCycler(LeafSystem):
         self._height_in = self.DeclareVectorInputPort("object_height", 1)
         self._place = self.DeclareDiscreteState(np.zeros(4))  # [stop, bound, held, force]
         self._force_in = self.DeclareVectorInputPort("approach_force", 1)
+        # The gentle release: the finger motors' angles, latched at the open's start.
+        self._motor_in = self.DeclareVectorInputPort("motor", 3)
+        self._open_from = self.DeclareDiscreteState(np.zeros(7))  # [motor, slow time, measured]
         deps = {self.time_ticket(), self.discrete_state_ticket(self._cycle),
-                self.discrete_state_ticket(self._place)}
+                self.discrete_state_ticket(self._place),
+                self.discrete_state_ticket(self._open_from)}
         self.DeclareVectorOutputPort("grip", GRIP_SIZE, self._calc_grip, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort(
             "wrist_desired_state", 4, self._calc_wrist, prerequisites_of_calc=deps
@@ -461,9 +610,21 @@ class GraspCycler(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch + t.read,
                                                     self._latch_place)
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_place)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                t.period, t.first_latch + t.read + loop.place_lower_time, self._latch_open)
         # The planar wrist (loop.follow): from where it was to the centre latched.
         self._centre_in = self.DeclareVectorInputPort("object_centre", 2)
-        self._centre = self.DeclareDiscreteState(np.zeros(6))  # from, to, carry
+        self._centre = self.DeclareDiscreteState(np.zeros(8))  # from, to, carry, velocity
+        # The follow's lead: the centre read follow_lead_window and half that before each
+        # latch [x, y, x, y, read 0/1].
+        self._centre_before = self.DeclareDiscreteState(np.zeros(5))
+        self._lead = bool(loop.follow and loop.place and loop.follow_lead > 0)
+        if self._lead:
+            w = loop.follow_lead_window
+            self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch - w,
+                                                    self._read_centre_first)
+            self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch - 0.5 * w,
+                                                    self._read_centre_middle)
         self.DeclareVectorOutputPort(
             "planar_desired_state", 4, self._calc_planar,
             prerequisites_of_calc={self.time_ticket(), self.discrete_state_ticket(self._cycle),
@@ -510,9 +671,26 @@ class GraspCycler(LeafSystem):
             [context.get_time(), yaw_now, yaw_to, slide_now, new_offset, new_lift, k]))
         if self._timing.loop.follow and self._centre_in.HasValue(context):
             centre = context.get_discrete_state(self._centre).get_value()
-            here = centre[2:4] + centre[4:6]  # where the last cycle left the planar wrist
-            state.set_value(self._centre, np.concatenate(
-                [here, self._centre_in.Eval(context), np.zeros(2)]))
+            loop = self._timing.loop
+            # where the last cycle left the planar wrist
+            here = centre[2:4] + centre[4:6] + centre[6:8] * loop.follow_lead
+            now = self._centre_in.Eval(context)
+            before = context.get_discrete_state(self._centre_before).get_value()
+            velocity = (follow_velocity(before[:2], before[2:4], now, loop.follow_lead_window,
+                                        loop.follow_lead, loop.follow_lead_step)
+                        if self._lead and before[4] else np.zeros(2))
+            state.set_value(self._centre, np.concatenate([here, now, np.zeros(2), velocity]))
+
+    def _read_centre_first(self, context: Context, state: DiscreteValues) -> None:
+        if self._centre_in.HasValue(context):
+            state.set_value(self._centre_before, np.concatenate(
+                [self._centre_in.Eval(context), np.zeros(3)]))
+
+    def _read_centre_middle(self, context: Context, state: DiscreteValues) -> None:
+        if self._centre_in.HasValue(context):
+            before = context.get_discrete_state(self._centre_before).get_value().copy()
+            before[2:4], before[4] = self._centre_in.Eval(context), 1.0
+            state.set_value(self._centre_before, before)
 
     def _read_out(self, context: Context, state: State) -> None:
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
@@ -541,7 +719,8 @@ class GraspCycler(LeafSystem):
         if loop.place_home and self._centre_in.HasValue(context):  # carry it home
             centre = context.get_discrete_state(self._centre).get_value()
             state.set_value(self._centre, np.concatenate(
-                [centre[:4], home_carry(self._centre_in.Eval(context), loop.place_home_step)]))
+                [centre[:4], home_carry(self._centre_in.Eval(context), loop.place_home_step),
+                 centre[6:8]]))
         if not self._force_in.HasValue(context):  # by the height alone
             depth = max(0.0, height - loop.place_margin) if lower else 0.0
             state.set_value(self._place, np.array([depth, 0.0, 0.0, 0.0]))
@@ -572,6 +751,17 @@ class GraspCycler(LeafSystem):
         elif support_took_load(load, held, loop.place_release):
             state.set_value(self._place, np.array([depth, bound, held, force]))
 
+    def _latch_open(self, context: Context, state: DiscreteValues) -> None:
+        # The open's start: where the finger motors are (stalled, below the command).
+        if self._motor_in.HasValue(context):
+            loop = self._timing.loop
+            motor = self._motor_in.Eval(context)
+            proximal = (self._hand_in.Eval(context).finger_joints[:, 0]
+                        if self._hand_in.HasValue(context) else np.full(3, np.nan))
+            slow = slow_open_times(motor, proximal, loop.place_open_clear, loop.place_open_speed,
+                                   loop.place_slow_time)
+            state.set_value(self._open_from, np.concatenate([motor, slow, [1.0]]))
+
     def _calc_planar(self, context: Context, output: BasicVector) -> None:
         u = context.get_time() - self.latch_time(context)
         output.SetFromVector(planar_setpoint(
@@ -581,9 +771,10 @@ class GraspCycler(LeafSystem):
         latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
             context.get_discrete_state(self._cycle).get_value())
         stop, bound, _, force = context.get_discrete_state(self._place).get_value()
+        open_from = context.get_discrete_state(self._open_from).get_value()
         return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
                               lift, yaw_from, yaw_to, stop, offset, slide_from,
-                              bound if force else None)
+                              bound if force else None, open_from[:6] if open_from[6] else None)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])

@@ -128,6 +128,8 @@ class BarrettHandDriver(LeafSystem):
         desired_state: for ``plant.get_desired_state_input_port(hand)``: positions then
             velocities of the hand's actuated joints in actuator order.
         breakaway (3): 1 where a finger's TorqueSwitch has slipped.
+        motor (3): the finger motors' angles (rad, proximal-joint units), as their
+            encoders give them.
     State (discrete, one group): motor angles (4), motor velocities (4), breakaway
         flags (3), breakaway angles (3).
     Events: periodic discrete update every ``config.period`` s.
@@ -185,6 +187,8 @@ class BarrettHandDriver(LeafSystem):
         self.DeclareVectorOutputPort(
             "breakaway", 3, self._calc_breakaway, prerequisites_of_calc={self.xd_ticket()}
         )
+        self.DeclareVectorOutputPort(
+            "motor", 3, self._calc_motor, prerequisites_of_calc={self.xd_ticket()})
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x = context.get_discrete_state(self._state).get_value()
@@ -216,6 +220,9 @@ class BarrettHandDriver(LeafSystem):
         v_table = np.stack([v_prox, v_dist, np.full(3, velocity[3])])
         kind, finger = self._layout[:, 0], self._layout[:, 1]
         output.SetFromVector(np.concatenate([q_table[kind, finger], v_table[kind, finger]]))
+
+    def _calc_motor(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(context.get_discrete_state(self._state).get_value()[0:3])
 
     def _calc_breakaway(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(context.get_discrete_state(self._state).get_value()[8:11])

@@ -173,7 +173,7 @@ class GraspStation(Diagram):
         builder.ExportOutput(top.GetOutputPort("object_top"), "object_top")
         builder.ExportOutput(cycler.GetOutputPort("grasp_action"), "hand.action")
         builder.ExportOutput(cycler.GetOutputPort("read_hand_reading"), "hand.reading")
-        _add_keep_levers(builder, scene, cycler, loop)
+        _add_keep_levers(builder, scene, cycler, loop, driver)
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
@@ -203,9 +203,10 @@ class GraspStation(Diagram):
 
 
 def _add_keep_levers(builder: DiagramBuilder, scene: GraspScene, cycler: GraspCycler,
-                     loop: LoopCycleConfig) -> None:
+                     loop: LoopCycleConfig, driver: BarrettHandDriver) -> None:
     """What ``keep`` needs to hold: the place phase feels the approach servo's force (its
-    actuation, as a motor's current gives it), and ``follow`` re-centres the planar wrist
+    actuation, as a motor's current gives it) and opens gently from the finger motors'
+    measured angles (the driver's ``motor``, its encoders), and ``follow`` re-centres the planar wrist
     on an ObjectCentreSensor's reading (exported as ``object_centre``)."""
     plant = scene.plant
     if loop.place:
@@ -215,6 +216,7 @@ def _add_keep_levers(builder: DiagramBuilder, scene: GraspScene, cycler: GraspCy
         force = builder.AddNamedSystem("approach_force", MatrixGain(select))
         builder.Connect(plant.get_net_actuation_output_port(scene.wrist), force.get_input_port())
         builder.Connect(force.get_output_port(), cycler.GetInputPort("approach_force"))
+        builder.Connect(driver.GetOutputPort("motor"), cycler.GetInputPort("motor"))
     if loop.follow:
         centre = builder.AddNamedSystem("object_centre_sensor", ObjectCentreSensor(
             plant, scene.scene_graph, scene.object_body))
