@@ -27,7 +27,9 @@ from haptic_drake.config import GraspConfig
 
 M = {"m": None, "h": 0.0, "hd": 0.0, "variant": "base"}
 orig = cyc.place_setpoints
-def patched(s, timing, approach, yaw, depth, offset=0.0, bound=None):
+def patched(s, timing, approach, yaw, depth, offset=0.0, bound=None, open_from=None):
+    # open_from: the library's gentle release (the station measures the motors); these
+    # variants are of the open at once, so it is dropped.
     grip, wrist = orig(s, timing, approach, yaw, depth, offset, bound)
     loop = timing.loop
     so = s - loop.place_lower_time
