@@ -4,7 +4,9 @@ library's place phase: per grasp the peak planar speed of the object (mm/s) and 
 place_lower_time``), its distance from home at the end of the cycle and its speed then,
 the number of fingers on it at the read, and the motors and slow times at the open.
 
-    nice -n 10 python benchmarks/diag_release.py OBJECTS [GRASPS] [--set=NAME=VALUE,...]
+    nice -n 10 python benchmarks/diag_release.py OBJECTS [GRASPS] [--set=NAME=VALUE,...] [--stop]
+
+``--stop`` (diagnosis only, not a robot): the object is stopped dead at each latch.
 """
 import math, sys
 import numpy as np
@@ -31,7 +33,7 @@ def run(obj, grasps, loop=None):
         latch = k * P + t.first_latch
         if STOP and k:  # diagnosis only: the ball stopped dead at the latch
             pc = plant.GetMyMutableContextFromRoot(ctx)
-            plant.SetFreeBodySpatialVelocity(body, SpatialVelocity(np.zeros(3), np.zeros(3)), pc)
+            plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity(np.zeros(3), np.zeros(3)))
         vmax, umax, opened = 0.0, 0.0, None
         while ctx.get_time() < (k + 1) * P - 1e-9:
             sim.AdvanceTo(min(ctx.get_time() + 1 / 128, (k + 1) * P))
