@@ -84,6 +84,24 @@ def support_took_load(load: float, held: float, release: float) -> bool:
     return load < release * held
 
 
+def _on_grid(value: float, step: float) -> bool:
+    """Whether ``value`` is a whole multiple of ``step`` (to 1e-9 of a step)."""
+    ratio = value / step
+    return math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)
+
+
+def _check_time(name: str, value: float, step: float, longest: tuple[str, float] | None = None,
+                zero_ok: bool = False, grid: str = "the plant time_step") -> None:
+    """One ConfigError unless ``loop.<name>`` is positive (or 0 when ``zero_ok``), a
+    multiple of ``step`` (``grid`` names it) and at most ``longest`` (name, value)."""
+    too_long = longest is not None and value > longest[1]
+    if value < 0 or (value == 0 and not zero_ok) or not _on_grid(value, step) or too_long:
+        bound = f", at most loop.{longest[0]} {longest[1]:g} s" if longest is not None else ""
+        sign = "a non-negative" if zero_ok else "a positive"
+        raise ConfigError(f"loop.{name} {value:g} s must be {sign} multiple of {grid} "
+                          f"{step:.9g} s{bound}")
+
+
 @dataclass
 class LoopCycleConfig:
     """Timing of what the closed loop adds around each grasp cycle (s, m).
@@ -209,13 +227,7 @@ class LoopCycleConfig:
         if self.place:
             times += ("place_lower_time", "place_open_time")
         for name in times:
-            value = getattr(self, name)
-            ratio = value / time_step
-            if value <= 0 or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
-                raise ConfigError(
-                    f"loop.{name} {value:g} s must be a positive multiple of the plant "
-                    f"time_step {time_step:.9g} s"
-                )
+            _check_time(name, getattr(self, name), time_step)
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
         if self.place_margin < 0:
@@ -228,14 +240,8 @@ class LoopCycleConfig:
             raise ConfigError(f"loop.place_min_load must be >= 0, got {self.place_min_load:g} N")
         if self.place:
             for name in ("place_slow_time", "place_rise_time"):
-                value = getattr(self, name)
-                ratio = value / time_step
-                if (not 0 < value <= self.place_open_time
-                        or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
-                    raise ConfigError(
-                        f"loop.{name} {value:g} s must be a positive multiple of the plant "
-                        f"time_step {time_step:.9g} s, at most loop.place_open_time "
-                        f"{self.place_open_time:g} s")
+                _check_time(name, getattr(self, name), time_step,
+                            ("place_open_time", self.place_open_time))
             if self.place_open_clear < 0:
                 raise ConfigError(
                     f"loop.place_open_clear must be >= 0, got {self.place_open_clear:g} rad")
@@ -249,17 +255,10 @@ class LoopCycleConfig:
             raise ConfigError(f"loop.place_lower_time must be > {PLACE_WATCH_FROM:g} s "
                               "(the lowering's speed-up)")
         if self.place and self.follow:
-            ratio = self.follow_lead / time_step
-            if self.follow_lead < 0 or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9):
-                raise ConfigError(f"loop.follow_lead {self.follow_lead:g} s must be >= 0, a "
-                                  f"multiple of the plant time_step {time_step:.9g} s")
-            ratio = self.follow_lead_window / (2.0 * time_step)
-            if (not 0 < self.follow_lead_window <= self.rise_time + 2.0 * self.choose_lead
-                    or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
-                raise ConfigError(
-                    f"loop.follow_lead_window {self.follow_lead_window:g} s must be a positive "
-                    f"multiple of twice the plant time_step, at most loop.rise_time + "
-                    f"2 loop.choose_lead")
+            _check_time("follow_lead", self.follow_lead, time_step, zero_ok=True)
+            _check_time("follow_lead_window", self.follow_lead_window, 2.0 * time_step,
+                        ("rise_time + 2 choose_lead", self.rise_time + 2.0 * self.choose_lead),
+                        grid="twice the plant time_step")
             if self.follow_lead_step < 0:
                 raise ConfigError(
                     f"loop.follow_lead_step must be >= 0, got {self.follow_lead_step:g} m")
@@ -269,13 +268,8 @@ class LoopCycleConfig:
                                   "carries the object on the planar wrist while placing it)")
             if self.place_home_step <= 0:
                 raise ConfigError(f"loop.place_home_step must be > 0, got {self.place_home_step:g} m")
-            ratio = self.place_carry_time / time_step
-            if (not 0 < self.place_carry_time <= self.place_lower_time
-                    or not math.isclose(ratio, round(ratio), rel_tol=0, abs_tol=1e-9)):
-                raise ConfigError(
-                    f"loop.place_carry_time {self.place_carry_time:g} s must be a positive "
-                    f"multiple of the plant time_step {time_step:.9g} s, at most "
-                    f"loop.place_lower_time {self.place_lower_time:g} s")
+            _check_time("place_carry_time", self.place_carry_time, time_step,
+                        ("place_lower_time", self.place_lower_time))
 
 
 def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
