@@ -60,6 +60,7 @@ from haptic_drake.sim import ContactExtractor
 from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, LoopTiming, turn_lift
 from haptic_drake.sim.grasp import GraspRunner
 from haptic_drake.sim.hand import BarrettHandDriver
+from haptic_drake.sim.placement import BETWEEN
 from haptic_drake.sim.pose_sensor import ObjectYawSensor
 from haptic_drake.sim.scene import add_grasp_scene
 
@@ -276,7 +277,9 @@ def main() -> None:
     parser.add_argument("--objects", default="paper5", help=OBJECT_SET_HELP)
     parser.add_argument("--grasps", type=int, default=6, help="grasps per object (--timing)")
     parser.add_argument("--seeds", type=int, default=5)
-    parser.add_argument("--between", default="shuffle")
+    parser.add_argument("--between", default="keep", choices=BETWEEN,
+                        help="--trials: the object between grasps (default keep: with its "
+                        "levers every object holds for 30 grasps, benchmarks/README.md)")
     parser.add_argument("--budget", type=int, default=30)
     parser.add_argument("--threshold", type=float, default=0.95)
     parser.add_argument("--method", default="PN")
