@@ -335,9 +335,15 @@ class WristConfig:
     yaw_kd: float = 60.0
     approach_kp: float = 2e4
     approach_kd: float = 400.0
-    planar_kp: float = 2e4
-    """The planar x/y servos (only in a station that follows the object, ``loop.follow``)."""
-    planar_kd: float = 400.0
+    planar_kp: float = 2e6
+    """The planar x/y servos (only in a station that follows the object, ``loop.follow``):
+    stiff, as an arm holding its position is. At 2e4 N/m (kd 400) the hand yielded
+    0.1-0.24 mm sideways while it turned, and the tuna can's ``tripod`` grasp then put F3
+    6 mm higher, near the rim, than the database grasp; under ``keep`` the can took about
+    twice the grasps (13.2 against 6.8 with ``shuffle``, PN passive). At 2e6 (kd 4e4) the
+    following station grasps as the database's within 0.04 mm at three yaws, and the can
+    takes 6.4 (benchmarks/README.md)."""
+    planar_kd: float = 4e4
 
 
 @dataclass

@@ -84,6 +84,7 @@ SLOW_TESTS = (
     "tests/sim/test_place.py::test_the_station_stops_the_lowering_of_a_held_object_on_the_support",
     "tests/sim/test_follow.py::test_the_hand_recentres_over_a_displaced_object_and_grasps_it",
     "tests/sim/test_follow.py::test_keep_puts_the_object_back_home_where_without_it_it_walks_away",
+    "tests/sim/test_follow.py::test_the_following_station_grasps_as_the_database_grasp_also_with_the_tripod",
     "tests/sim/test_gentle_release.py::test_a_golf_ball_let_go_of_under_keep_stays_near_the_axis_at_rest",
     "tests/sim/test_physics_loop.py::test_identify_physics_json_and_picture",
     "tests/sim/test_physics_loop.py::test_physics_with_reset_is_the_replay_of_the_ring",

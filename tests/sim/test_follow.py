@@ -186,3 +186,21 @@ def test_keep_puts_the_object_back_home_where_without_it_it_walks_away():
     # Measured: 7 mm from home after 6 grasps with place_home, 45 mm without.
     assert _distance_after_keep_grasps(True, 6) < 0.015
     assert _distance_after_keep_grasps(False, 6) > 0.03
+
+
+def test_the_following_station_grasps_as_the_database_grasp_also_with_the_tripod():
+    # A compliant planar wrist (2e4 N/m) yielded while the hand turned and moved the tuna
+    # can's tripod contact of F3 by 6.7 mm; the stiff default keeps it within 0.1 mm.
+    from haptic_drake.sim.station import GraspStation
+
+    def read(loop: LoopCycleConfig) -> np.ndarray:
+        station = GraspStation("tuna_can", loop=loop)
+        simulator = Simulator(station)
+        context = simulator.get_mutable_context()
+        station.GetInputPort("wrist.yaw_command").FixValue(context, [np.radians(63.0)])
+        station.GetInputPort("hand.action_command").FixValue(context, [2.0])  # tripod
+        simulator.AdvanceTo(station.schedule.period)
+        return station.GetOutputPort("contacts").Eval(context).position.copy()
+
+    shift = np.linalg.norm(read(LoopCycleConfig(follow=True)) - read(LoopCycleConfig()), axis=1)
+    assert shift.max() < 1e-4
