@@ -138,24 +138,24 @@ def _height_sensor() -> Case:
                 {"body_poses": (poses, moved)}, at_rest=True)
 
 
+def _geometry_sensor(sensor: type) -> Case:
+    """A sensor built from the plant, its scene graph and the object (top, centre)."""
+    station, _, poses, moved = _plant_inputs()
+    scene = station.scene
+    return Case(functools.partial(sensor, scene.plant, scene.scene_graph, scene.object_body),
+                {"body_poses": (poses, moved)}, at_rest=True)
+
+
 def _top_sensor() -> Case:
     from haptic_drake.sim.pose_sensor import ObjectTopSensor
 
-    station, _, poses, moved = _plant_inputs()
-    scene = station.scene
-    return Case(functools.partial(ObjectTopSensor, scene.plant, scene.scene_graph,
-                                  scene.object_body),
-                {"body_poses": (poses, moved)}, at_rest=True)
+    return _geometry_sensor(ObjectTopSensor)
 
 
 def _centre_sensor() -> Case:
     from haptic_drake.sim.pose_sensor import ObjectCentreSensor
 
-    station, _, poses, moved = _plant_inputs()
-    scene = station.scene
-    return Case(functools.partial(ObjectCentreSensor, scene.plant, scene.scene_graph,
-                                  scene.object_body),
-                {"body_poses": (poses, moved)}, at_rest=True)
+    return _geometry_sensor(ObjectCentreSensor)
 
 
 def _sequencer() -> Case:
