@@ -43,7 +43,7 @@ def check_render_path(path: Path) -> None:
 
 
 def write_render(path: Path, object_name: str, positions: Any, contacts: Any, config: Any,
-                 title: str) -> bool:
+                 title: str, planar: bool = False) -> bool:
     """:func:`~haptic_drake.sim.render.render_grasp` to ``path`` after the result is
     printed; a write that fails anyway (the disk filled, the folder went read-only) is
     one error line and False, never a traceback that hides the result."""
@@ -53,7 +53,7 @@ def write_render(path: Path, object_name: str, positions: Any, contacts: Any, co
 
     sys.stdout.flush()  # the result out first, whatever happens to the picture
     try:
-        render_grasp(object_name, positions, contacts, path, config, title=title)
+        render_grasp(object_name, positions, contacts, path, config, title=title, planar=planar)
     except (OSError, OutputPathError) as e:
         full = disk_full_in(e) if isinstance(e, OSError) else None
         why = (disk_full_message(full, path) if full is not None else

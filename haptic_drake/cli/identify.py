@@ -383,7 +383,8 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
 
         rendered = write_render(args.render, trial.object, runner.last_read_positions,
                                 runner.last_read_contacts, runner.parts.config,
-                                title=f"{trial.object}, grasp {trial.grasps} ({between})")
+                                title=f"{trial.object}, grasp {trial.grasps} ({between})",
+                                planar=runner.parts.scene.wrist_base is not None)
         if rendered and not quiet:
             print(f"picture of the last grasp at the read: {args.render}", file=sys.stderr)
     if meshcat is not None:

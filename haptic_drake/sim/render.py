@@ -98,17 +98,19 @@ def render_grasp(
     object_name: str, positions: np.ndarray, contacts: FingerContacts, path: str | Path,
     config: GraspConfig | None = None, size: tuple[int, int] = (800, 600),
     title: str | None = None, azimuth_deg: float = -20.0, elevation_deg: float = 18.0,
+    planar: bool = False,
 ) -> Path:
     """Render the grasp scene of ``object_name`` posed at plant ``positions`` (as the
-    simulation's plant had them at the read; same ``config``) to a PNG at ``path``, with
-    ``contacts`` (palm frame) drawn. The camera turns with the hand yaw, ``azimuth_deg``
-    from the hand's F1 -> F2 axis, so that all three fingers show."""
+    simulation's plant had them at the read; same ``config`` and ``planar``, the following
+    wrist's x/y servos of ``keep``) to a PNG at ``path``, with ``contacts`` (palm frame)
+    drawn. The camera turns with the hand yaw, ``azimuth_deg`` from the hand's F1 -> F2
+    axis, so that all three fingers show."""
     path = Path(path)
     if not path.parent.is_dir():
         raise OutputPathError(f"--render {path}: no such folder {path.parent}")
     with interrupts_held() as check:
         png = _picture(object_name, positions, contacts, config, size, title, azimuth_deg,
-                       elevation_deg, check)
+                       elevation_deg, planar, check)
         check()
     atomic_write_bytes(path, png)
     return path
@@ -116,7 +118,7 @@ def render_grasp(
 
 def _picture(object_name: str, positions: np.ndarray, contacts: FingerContacts,
              config: GraspConfig | None, size: tuple[int, int], title: str | None,
-             azimuth_deg: float, elevation_deg: float, check) -> bytes:
+             azimuth_deg: float, elevation_deg: float, planar: bool, check) -> bytes:
     """The PNG bytes of :func:`render_grasp`; ``check()`` raises a held Ctrl-C."""
     import matplotlib
 
@@ -127,8 +129,14 @@ def _picture(object_name: str, positions: np.ndarray, contacts: FingerContacts,
     config = config or GraspConfig()
     width, height = size
     builder = DiagramBuilder()
-    scene = add_grasp_scene(builder, object_name, config.scene)
+    scene = add_grasp_scene(builder, object_name, config.scene, planar=planar)
     plant = scene.plant
+    positions = np.asarray(positions, dtype=float)
+    if positions.shape != (plant.num_positions(),):
+        wrist = "with" if planar else "without"
+        raise ValueError(f"render: {positions.size} plant positions given, but the scene of "
+                         f"{object_name} {wrist} the following wrist (planar={planar}) has "
+                         f"{plant.num_positions()}")
     with tempfile.TemporaryDirectory() as folder:
         _renderable(scene, Path(folder))
         check()
@@ -136,7 +144,7 @@ def _picture(object_name: str, positions: np.ndarray, contacts: FingerContacts,
         diagram, sensor, info = _camera_diagram(builder, scene, width, height)
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, np.asarray(positions, dtype=float))
+    plant.SetPositions(plant_context, positions)
 
     X_WP = plant.EvalBodyPoseInWorld(plant_context, scene.palm)
     X_WO = plant.EvalBodyPoseInWorld(plant_context, scene.object_body)

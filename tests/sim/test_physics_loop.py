@@ -289,13 +289,16 @@ def test_same_seed_same_run():
     assert (a.beliefs, a.poses_deg, a.object_poses) == (b.beliefs, b.poses_deg, b.object_poses)
 
 
-def test_identify_physics_json_and_picture(tmp_path, capsys):
+@pytest.mark.parametrize("between", ["reset", "keep"])
+def test_identify_physics_json_and_picture(tmp_path, capsys, between):
+    """keep (the default) follows with a planar wrist: its two extra joints are in the
+    picture's scene too (a Drake abort in SetPositions, issue 25, when they were not)."""
     picture = tmp_path / "grasp.png"
     code = main(["identify", "--physics", "--object", "foam_brick", "--threshold", "0.9",
-                 "--budget", "3", "--train", str(RING), "--between", "reset",
+                 "--budget", "3", "--train", str(RING), "--between", between,
                  "--render", str(picture), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert code == 0 and out["correct"] and out["physics"] and out["between"] == "reset"
+    assert code == 0 and out["correct"] and out["physics"] and out["between"] == between
     for key in ("object", "method", "exploration", "likelihood", "threshold", "seed",
                 "decision", "decided", "correct", "grasps", "poses", "beliefs",
                 "objects", "budget", "train", "replay", "object_poses", "wall_times_s"):
