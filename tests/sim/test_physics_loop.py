@@ -339,3 +339,15 @@ def test_with_the_pose_from_touch_the_loop_has_no_pose_sensor():
     assert trial.grasps == 2 and trial.pose_source == "touch"
     assert trial.yaw_period_deg == pytest.approx(90.0)  # the brick's square, from the ring
     assert 0.0 <= trial.yaw_estimate_deg < 90.0 and trial.object_yaw_deg is not None
+
+
+@pytest.mark.slow
+def test_identify_physics_keep_with_meshcat(monkeypatch, capsys):
+    """The default keep (its following wrist) in a live Meshcat view: the run decides as
+    without the view. Meshcat serves on localhost only; Enter is answered by EOF."""
+    monkeypatch.setenv("DRAKE_ALLOW_NETWORK", "package_map:meshcat")
+    monkeypatch.setattr("builtins.input", lambda prompt="": (_ for _ in ()).throw(EOFError))
+    code = main(["identify", "--physics", "--object", "foam_brick", "--threshold", "0.9",
+                 "--budget", "1", "--train", str(RING), "--meshcat", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["between"] == "keep" and out["correct"] and out["grasps"] == 1
