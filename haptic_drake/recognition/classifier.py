@@ -20,6 +20,7 @@ from haptic_drake.recognition.likelihood import bayes_update
 from haptic_drake.recognition.open_set import (
     OPEN_SET_STREAM,
     OpenSetModel,
+    combined_evidence,
     open_set_decision,
     unknown_probability,
 )
@@ -154,18 +155,20 @@ class PPFClassifier(LeafSystem):
 
     def _declare_open_set(self, recognizer: Recognizer) -> None:
         """The reject option's model (None when off), state and port."""
-        open_set = recognizer.config.open_set
-        self._open_set = OpenSetModel.from_table(
-            recognizer.table, recognizer.config.likelihood.smoothing, open_set,
-        ) if open_set.enabled else None
+        open_set, smoothing = recognizer.config.open_set, recognizer.config.likelihood.smoothing
+        self._open_set = {
+            family: OpenSetModel.from_table(recognizer.family_table(family), smoothing, open_set)
+            for family in recognizer.families
+        } if open_set.enabled else None
         self._unknown = self.DeclareDiscreteState(np.zeros(2))  # [evidence A, weight W]
         self.DeclareVectorOutputPort(
             "unknown_belief", 1, self._calc_unknown,
             prerequisites_of_calc={self.discrete_state_ticket(self._unknown)})
 
     @property
-    def open_set(self) -> OpenSetModel | None:
-        """The reject option's model, None when it is off."""
+    def open_set(self) -> dict[str, OpenSetModel] | None:
+        """The reject option's background model of each feature family of the method (each
+        over its own key table), None when the option is off."""
         return self._open_set
 
     def open_set_evidence(self, context: Context) -> tuple[float, float]:
@@ -178,7 +181,7 @@ class PPFClassifier(LeafSystem):
         if self._open_set is None:
             return 0.0
         a, w = self.open_set_evidence(context)
-        return unknown_probability(a, w, self._open_set.config.margin, len(self.objects))
+        return unknown_probability(a, w, self._recognizer.config.open_set.margin, len(self.objects))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         used = self.grasps_used(context)
@@ -217,7 +220,7 @@ class PPFClassifier(LeafSystem):
             contacts, rng, hand, action, np.random.default_rng([seed, finished, 1]))
         belief = context.get_discrete_state(self._belief).get_value()
         if self._open_set is not None:
-            self._update_open_set(context, state, contacts, finished, belief, action)
+            self._update_open_set(context, state, contacts, hand, finished, belief, action)
         state.set_value(self._belief, bayes_update(belief, likelihood))
         ignored = self.grasps_ignored(context) + int(np.count_nonzero(contacts.valid) < 2)
         state.set_value(self._counters, np.array([float(finished), float(ignored)]))
@@ -233,13 +236,17 @@ class PPFClassifier(LeafSystem):
         return int(value)
 
     def _update_open_set(self, context: Context, state: DiscreteValues, contacts: FingerContacts,
-                         finished: int, belief: np.ndarray, action: int = 0) -> None:
+                         hand: HandReading | None, finished: int, belief: np.ndarray,
+                         action: int = 0) -> None:
         """Add the grasp's open-set evidence, from its own noisy samples (keyed by the
-        grasp's action, as the tables are)."""
-        rng = np.random.default_rng([self.seed(context), finished, OPEN_SET_STREAM])
-        r = self._recognizer
-        keys = r.sample_keys(contacts.position, contacts.normal, contacts.valid, rng, action)
-        found = self._open_set.evidence(r.table, keys, belief, r.config.noise.samples)
+        grasp's action, as the tables are): each family's keys scored against that
+        family's own background, the parts combined as the likelihoods are."""
+        seed, r = self.seed(context), self._recognizer
+        keys = r.family_keys(contacts, np.random.default_rng([seed, finished, OPEN_SET_STREAM]),
+                             hand, action, np.random.default_rng([seed, finished, OPEN_SET_STREAM, 1]))
+        found = combined_evidence(
+            [(self._open_set[f], r.family_table(f), k) for f, k in keys.items()],
+            belief, r.config.noise.samples)
         if found is not None:
             a, w = context.get_discrete_state(self._unknown).get_value()
             state.set_value(self._unknown, np.array([a + found[0], w + found[1]]))

@@ -133,25 +133,52 @@ class Recognizer:
                     config.likelihood, samples))
         if np.count_nonzero(valid) < 2:
             return None
-        hand_families = self._hand_families
-        if hand_families:
-            if hand is None:
-                raise ContactsError(f"method {config.features.method} needs the hand reading "
-                                    "of each grasp (a HandReading), and none was given")
-            joints = np.asarray(hand.finger_joints, dtype=float)
-            if joints.shape != (3, 2):
-                raise ContactsError(f"hand reading: finger_joints must be 3 fingers x 2 "
-                                    f"joints, got {joints.shape}")
-            if hand_rng is None:
-                hand_rng = rng
-            h, j, c = sample_noisy_hand(float(hand.palm_height), joints, bool(hand.palm_contact),
-                                        config.noise, hand_rng)
-            for family in hand_families:
-                keys, usable = hand_keys(family, h, j, c, config.features)
-                per_family.append(grasp_likelihood(
-                    self.family_table(family), with_action(keys[usable], action),
-                    config.likelihood, samples))
+        for family, keys in self._hand_family_keys(hand, hand_rng or rng, action).items():
+            per_family.append(grasp_likelihood(self.family_table(family), keys,
+                                               config.likelihood, samples))
         return combine_likelihoods(per_family)
+
+    def _hand_family_keys(self, hand: HandReading | None, rng: np.random.Generator,
+                          action: int) -> dict[str, np.ndarray]:
+        """Usable keys of noisy samples of one hand reading, per hand family of the method
+        (none when the method has no hand family), tagged with ``action``."""
+        if not self._hand_families:
+            return {}
+        if hand is None:
+            raise ContactsError(f"method {self.config.features.method} needs the hand reading "
+                                "of each grasp (a HandReading), and none was given")
+        joints = np.asarray(hand.finger_joints, dtype=float)
+        if joints.shape != (3, 2):
+            raise ContactsError(f"hand reading: finger_joints must be 3 fingers x 2 "
+                                f"joints, got {joints.shape}")
+        h, j, c = sample_noisy_hand(float(hand.palm_height), joints, bool(hand.palm_contact),
+                                    self.config.noise, rng)
+        found = {}
+        for family in self._hand_families:
+            keys, usable = hand_keys(family, h, j, c, self.config.features)
+            found[family] = with_action(keys[usable], action)
+        return found
+
+    def family_keys(
+        self, contacts: FingerContacts, rng: np.random.Generator,
+        hand: HandReading | None = None, action: int = 0,
+        hand_rng: np.random.Generator | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Usable keys of fresh noisy samples of one grasp, per feature family of the
+        method (contact families from ``rng``, hand families from ``hand_rng``), tagged
+        with ``action``: what the reject option scores each family's background on. A
+        grasp with fewer than two valid fingers carries no evidence, so it has no hand
+        keys either (as in :meth:`grasp_likelihood`)."""
+        check_contacts(contacts)
+        p, n = sample_noisy_contacts(contacts.position, contacts.normal, self.config.noise, rng)
+        v = np.broadcast_to(np.asarray(contacts.valid, dtype=bool), p.shape[:-1])
+        found = {}
+        for family in self._contact_families:
+            keys, usable = grasp_keys(p, n, v, self.config.features, family)
+            found[family] = with_action(keys[usable], action)
+        if np.count_nonzero(contacts.valid) >= 2:
+            found.update(self._hand_family_keys(hand, hand_rng or rng, action))
+        return found
 
     def likelihood(
         self, contacts: FingerContacts, rng: np.random.Generator,

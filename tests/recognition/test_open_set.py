@@ -178,3 +178,29 @@ def test_evidence_over_several_tables_adds_up():
                                (model, recognizer.table, keys[40:])], belief, 50)
     assert split == pytest.approx(whole, rel=1e-12)
     assert combined_evidence([(model, recognizer.table, keys[:0])], belief, 50) is None
+
+
+def known_objects_rejected(method: str, seeds: range) -> int:
+    """How many replays of the paper's five, each a trained object, end "unknown"
+    (the default policy databases: ring for training, held-out grasps presented)."""
+    from haptic_drake.data import load
+    from haptic_drake.data.defaults import test_paths_for, train_paths_for
+    from haptic_drake.diagrams.replay import make_replay
+
+    recognition = RecognitionConfig(likelihood=LikelihoodConfig(name="naive_bayes"),
+                                    open_set=OpenSetConfig(enabled=True))
+    recognition = replace(recognition, features=replace(recognition.features, method=method))
+    train = [load(p, check=False) for p in train_paths_for(None)]
+    heldout = load(test_paths_for(None)["heldout"], check=False)
+    runner = make_replay(train, heldout, recognition, "passive").runner
+    return sum(runner.run(o, seed=s, budget=30).unknown for o in heldout.objects for s in seeds)
+
+
+def test_hand_families_reject_known_objects_no_more_often_than_contacts_alone():
+    """Each family's keys are scored against its own background (issue 25/27: the
+    hand keys were scored against a background of the whole table and rejected 84 % of
+    the known objects with PN+height+joints, against 6 % with PN)."""
+    seeds = range(6)
+    with_hand = known_objects_rejected("PN+height+joints", seeds)
+    assert with_hand <= known_objects_rejected("PN", seeds)
+    assert with_hand <= 3  # of 30 trials
