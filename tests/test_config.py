@@ -18,9 +18,23 @@ from haptic_drake.errors import ConfigError
 from haptic_drake.sim.scene import add_grasp_scene
 
 
-def test_defaults_are_valid():
+def test_defaults_are_valid_and_what_the_readme_says():
+    """The documented physics (README, "The physics, in Drake terms"), read off the
+    defaults and off an empty file, which keeps every default."""
     GraspConfig().validate()
-    assert dump_config(load_config(GraspConfig, text="")) == dump_config(GraspConfig())
+    for config in (GraspConfig(), load_config(GraspConfig, text="")):
+        plant = config.scene.plant
+        assert plant.time_step == 1.0 / 512.0
+        assert plant.discrete_contact_approximation == "similar"
+        assert plant.contact_model == "hydroelastic_with_fallback"
+        assert config.scene.hand_gravity is False
+
+
+def test_a_file_changes_only_the_fields_it_names():
+    loaded = load_config(GraspConfig, text="cycle:\n  hold_time: 0.2\n")
+    assert loaded.cycle.hold_time == 0.2 != GraspConfig().cycle.hold_time
+    loaded.cycle.hold_time = GraspConfig().cycle.hold_time
+    assert dump_config(loaded) == dump_config(GraspConfig())
 
 
 def test_a_changed_config_round_trips_through_its_yaml():
