@@ -173,7 +173,7 @@ def _cycler() -> Case:
     make = functools.partial(GraspCycler, config.cycle, LoopCycleConfig(place=True, follow=True),
                              per_object_approaches()[BRICK], 0.05)
     return Case(make, {"grasp_yaw": ([0.3], [1.2]), "contacts": (_contacts(0.0), _contacts(0.1)),
-                       "object_height": ([0.01], [0.02]), "grasp_action": ([0.0], [0.0]),
+                       "object_height": ([0.01], [0.02]), "grasp_action": ([0.0], [1.0]),
                        "object_top": ([0.06], [0.07]),
                        "hand_reading": (_reading(0.1), _reading(0.12)),
                        "approach_force": ([-0.3], [-0.05]),
