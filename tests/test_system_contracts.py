@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, PortDataType
 
 import haptic_drake
 from haptic_drake.config import per_object_approaches
@@ -346,20 +346,57 @@ def test_a_cloned_context_continues_identically(case):
     assert _same(_outputs(other, copied), _outputs(system, clone))
 
 
-def test_outputs_do_not_alias_state(case):
+def _arrays(value: Any) -> list[np.ndarray]:
+    """The float arrays a Python output value holds (itself, or a dataclass's fields)."""
+    if isinstance(value, np.ndarray):
+        return [value]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return [v for v in vars(value).values() if isinstance(v, np.ndarray)]
+    return []
+
+
+ALIASING_CASES = ("ContactExtractor", "GraspCycler", "HandStateExtractor",
+                  "MeasuredContactSource", "RecordedGraspSource")
+"""The systems with a Python (abstract) output that holds float arrays."""
+
+
+def _writable_arrays(system: LeafSystem, context: Any) -> list[np.ndarray]:
+    """The float arrays of the system's abstract outputs, as the cache holds them."""
+    found = []
+    for i in range(system.num_output_ports()):
+        port = system.get_output_port(i)
+        if port.get_data_type() == PortDataType.kAbstractValued:
+            found += [a for a in _arrays(port.EvalAbstract(context).get_value())
+                      if a.flags.writeable and a.dtype.kind == "f"]
+    return found
+
+
+def test_the_aliasing_cases_are_the_systems_with_python_outputs(case):
     spec, system = case
     context = _fixed(spec, system)
+    has = bool(_writable_arrays(system, context))
+    assert has == (type(system).__name__ in ALIASING_CASES)
+
+
+@pytest.mark.parametrize("name", ALIASING_CASES)
+def test_outputs_do_not_alias_state(name):
+    """A Python output value is stored in the cache by reference (``set_value`` keeps the
+    object), so one built on the state's own arrays (or the system's data, a database)
+    hands the user them: writing into it would change what the system computes next.
+    Vector outputs are copied into Drake's cache (``Eval`` returns a further copy) and
+    cannot alias, so the abstract ports are the ones checked."""
+    spec = CASES[name]()
+    system = spec.make()
+    context = _fixed(spec, system)
     _advance(system, context, spec.run_for / 2)
-    before = _state(context)
-    for i in range(system.num_output_ports()):
-        value = system.get_output_port(i).Eval(context)
-        arrays = [value] if isinstance(value, np.ndarray) else [
-            v for v in vars(value).values() if isinstance(v, np.ndarray)
-        ] if dataclasses.is_dataclass(value) else []
-        for array in arrays:
-            if array.flags.writeable and array.dtype.kind == "f":
-                array[...] = np.nan
-    assert _same(_state(context), before)
+    before, outputs = _state(context), _outputs(system, context)
+    arrays = _writable_arrays(system, context)
+    for array in arrays:
+        array[...] = np.nan
+    assert arrays and _same(_state(context), before)
+    fresh = _fixed(spec, system)
+    fresh.SetTimeStateAndParametersFrom(context)
+    assert _same(_outputs(system, fresh), outputs)
 
 
 def test_nothing_happens_when_no_input_changed(case):
