@@ -323,7 +323,9 @@ def test_identify_physics_bad_flags(capsys, args, message):
 
 def test_with_the_pose_from_touch_the_loop_has_no_pose_sensor():
     """The object's yaw comes from the PoseBeliefClassifier: the station has no
-    ObjectYawSensor and no object_yaw port; two grasps of active exploration run on it."""
+    ObjectYawSensor and no object_yaw port; two grasps of active exploration run on it,
+    and the yaw from touch is the object's (the brick back at its nominal pose each
+    grasp: its true yaw 0, modulo the brick's 90 deg)."""
     from haptic_drake.diagrams.training import train_recognition
     from haptic_drake.recognition.pose_classifier import train_pose_table
 
@@ -335,10 +337,13 @@ def test_with_the_pose_from_touch_the_loop_has_no_pose_sensor():
     names = {s.get_name() for s in parts.station.GetSystems()}
     assert "object_yaw_sensor" not in names and parts.yaw_sensor is None
     assert not parts.station.HasOutputPort("object_yaw")
-    trial = PhysicsLoopRunner(parts).run(seed=1, budget=2, between="keep")
+    trial = PhysicsLoopRunner(parts).run(seed=1, budget=2, between="reset")
     assert trial.grasps == 2 and trial.pose_source == "touch"
     assert trial.yaw_period_deg == pytest.approx(90.0)  # the brick's square, from the ring
-    assert 0.0 <= trial.yaw_estimate_deg < 90.0 and trial.object_yaw_deg is not None
+    assert trial.object_yaw_deg % 90.0 == pytest.approx(0.0, abs=1e-3) or \
+        trial.object_yaw_deg % 90.0 == pytest.approx(90.0, abs=1e-3)
+    error = trial.yaw_estimate_deg % 90.0
+    assert min(error, 90.0 - error) < 2.0  # measured 0.1 deg; chance is 22.5 on average
 
 
 @pytest.mark.slow
