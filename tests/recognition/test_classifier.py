@@ -18,7 +18,6 @@ from haptic_drake.recognition.config import (
     NoiseConfig,
     RecognitionConfig,
 )
-from haptic_drake.recognition.likelihood import bayes_update
 from haptic_drake.recognition.recognizer import ContactsError
 
 
@@ -48,6 +47,26 @@ def test_ports_and_initial_state(dut):
     assert classifier.GetOutputPort("decision").Eval(context)[0] == -1
 
 
+def naive_bayes_posterior(recognizer, contacts, rng) -> np.ndarray:
+    """The belief after one grasp from a flat prior, written out from the table's counts
+    (section IV-C's noisy samples and keys, then P(key | o) = (count + s) / (total +
+    s (K + 1)), tempered by evidence_per_grasp / N, and Eq. 3), not by the recognizer."""
+    from haptic_drake.recognition.features import grasp_keys, sample_noisy_contacts
+
+    config, table = recognizer.config, recognizer.table
+    p, n = sample_noisy_contacts(contacts.position, contacts.normal, config.noise, rng)
+    keys, usable = grasp_keys(p, n, np.broadcast_to(contacts.valid, p.shape[:-1]), config.features)
+    keys = keys[usable]
+    at = np.searchsorted(table.keys, keys)
+    known = (at < table.keys.size) & (table.keys[np.minimum(at, table.keys.size - 1)] == keys)
+    counts = np.where(known[:, None], table.counts[np.minimum(at, table.keys.size - 1)], 0)
+    s = config.likelihood.smoothing
+    log_p = np.log((counts + s) / (table.counts.sum(axis=0) + s * (table.keys.size + 1)))
+    log_l = config.likelihood.evidence_per_grasp / config.noise.samples * log_p.sum(axis=0)
+    posterior = 0.5 * np.exp(log_l - log_l.max())
+    return posterior / posterior.sum()
+
+
 def test_one_update_per_finished_grasp_matches_the_pure_pipeline(dut):
     classifier, recognizer, db = dut
     context = classifier.CreateDefaultContext()
@@ -62,14 +81,13 @@ def test_one_update_per_finished_grasp_matches_the_pure_pipeline(dut):
     classifier.GetInputPort("grasp_count").FixValue(context, [1.0])
     classifier.CalcForcedDiscreteVariableUpdate(context, state)
     context.SetDiscreteState(state)
-    expected = bayes_update(np.full(2, 0.5), recognizer.likelihood(
-        contacts_of(db, row), np.random.default_rng([11, 1])))
-    np.testing.assert_array_equal(classifier.belief(context), expected)
+    expected = naive_bayes_posterior(recognizer, contacts_of(db, row), np.random.default_rng([11, 1]))
+    np.testing.assert_allclose(classifier.belief(context), expected, rtol=1e-12, atol=1e-15)
     assert classifier.grasps_used(context) == 1
     assert expected[1] > 0.9 and classifier.GetOutputPort("decision").Eval(context)[0] == 1
     # The same count again: nothing new to consume.
     classifier.CalcForcedDiscreteVariableUpdate(context, state)
-    np.testing.assert_array_equal(state.get_vector(0).get_value(), expected)
+    np.testing.assert_array_equal(state.get_vector(0).get_value(), classifier.belief(context))
 
 
 def test_a_grasp_without_contacts_leaves_the_belief(dut):
