@@ -81,14 +81,16 @@ def test_the_reject_option_is_read_from_yaml(tmp_path):
     assert loaded.open_set == OpenSetConfig(enabled=True, margin=0.5)
 
 
-def test_mu_is_each_objects_mean_key_log_probability_under_its_own_table():
-    table = Recognizer.train(three_shapes(), config(), seed=0).table
-    model = OpenSetModel.from_table(table, 0.01)
-    s = 0.01
-    for o in range(3):
-        c = table.counts[:, o].astype(float)
-        p = (c + s) / (c.sum() + s * (table.keys.size + 1))
-        assert model.mu[o] == pytest.approx(float((c / c.sum()) @ np.log(p)))
+def test_mu_is_minus_the_log_of_each_objects_effective_number_of_keys():
+    """An object spreading its keys evenly over n of the table's keys has mu = -log n
+    (its keys' mean log-probability under its own table, nearly unsmoothed); one whose
+    every key is the same has mu = 0; and a key another object makes does not move it."""
+    from haptic_drake.recognition.tables import KeyTable
+
+    counts = np.array([[5, 0, 9], [5, 0, 0], [5, 0, 0], [5, 7, 0]])  # 4 keys x 3 objects
+    table = KeyTable(np.array([2, 3, 5, 8]), counts, ("even", "one", "other"))
+    mu = OpenSetModel.from_table(table, 1e-9).mu
+    assert mu == pytest.approx([-np.log(4.0), 0.0, 0.0], abs=1e-6)
 
 
 def test_prior_is_one_more_object_and_the_margin_is_linear():
