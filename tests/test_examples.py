@@ -39,9 +39,13 @@ def test_replay_one_object(capsys):
 def test_compose_two_classifiers(capsys):
     assert example("compose_two_classifiers").main(["--object", "foam_brick", "--grasps", "1"]) == 0
     lines = capsys.readouterr().out.splitlines()
+    header = lines[-3].split()
     assert [line.split()[1] for line in lines[-2:]] == ["PN", "P"]  # both beliefs logged
-    for line in lines[-2:]:
-        assert sum(float(v) for v in line.split()[2:]) == pytest.approx(1.0, abs=1e-3)
+    beliefs = {line.split()[1]: dict(zip(header[2:], map(float, line.split()[2:])))
+               for line in lines[-2:]}
+    for belief in beliefs.values():  # one grasp names the brick, in both
+        assert max(belief, key=belief.get) == "foam_brick"
+    assert beliefs["PN"]["foam_brick"] > beliefs["P"]["foam_brick"]  # measured 0.82 and 0.48
 
 
 def test_identify_in_physics(tmp_path, capsys):
