@@ -83,7 +83,14 @@ def test_the_files_of_a_run(small_run, tmp_path):
     (cell,) = again["cells"]
     assert cell["label"] == "PN+passive+naive_bayes"
     assert set(cell["left_out"]) == set(spec.objects) == set(cell["closed_set"])
-    assert 0.0 <= cell["totals"]["auroc"] <= 1.0
+    rejected = {side: [[r.outcomes[i] == "unknown" for r in records
+                        if (r.left_out is None) == (side == "known")]
+                       for i in range(len(spec.margins))] for side in ("known", "left_out")}
+    points = [(sum(f) / len(f), sum(t) / len(t))  # (fpr, tpr) per margin, from the trials
+              for f, t in zip(rejected["known"], rejected["left_out"])]
+    found = [v for p in cell["roc"] for v in (p["fpr"], p["tpr"])]
+    assert found == pytest.approx([v for p in points for v in p], abs=1e-4)
+    assert cell["totals"]["auroc"] == pytest.approx(auroc(points), abs=1e-4)
     assert [p["margin"] for p in cell["roc"]] == list(spec.margins)
     rows = (tmp_path / "out" / "open_set_roc.csv").read_text().splitlines()
     assert rows[0].startswith("cell,margin,") and len(rows) == 1 + len(spec.margins)
