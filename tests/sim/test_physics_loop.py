@@ -50,20 +50,16 @@ APPROACH = per_object_approaches()[BRICK]
 TIMING = LoopTiming(LoopCycleConfig(), CONFIG.cycle)
 
 
-def _ring_predates_the_policy() -> bool:
-    """The committed ring was grasped with each object's own approach, the live loop now
-    grasps by the measured policy: the grasp-for-grasp tests hold again once the ring is
-    re-collected with it (docs/database.md, "Approach and actions")."""
+def test_the_committed_ring_was_grasped_by_the_policy():
+    """The grasp-for-grasp tests below compare the live loop, which grasps by the one
+    approach policy, with the committed ring: it must have been collected with that
+    policy too (no per-object approach in its recorded config), else they are moot and
+    this fails (re-collect it: docs/database.md, "Approach and actions")."""
     from haptic_drake.config import load_config
     from haptic_drake.data import load as load_db
 
     recorded = load_db(RING, check=False).metadata["config_yaml"]
-    return bool(load_config(GraspConfig, text=recorded).scene.approaches)
-
-
-SAME_AS_RING = pytest.mark.skipif(
-    _ring_predates_the_policy(),
-    reason=f"{RING.name} predates the measured approach policy; re-collect it")
+    assert not load_config(GraspConfig, text=recorded).scene.approaches
 
 
 # --- the schedule (pure) ---------------------------------------------------------------
@@ -223,7 +219,6 @@ def test_closed_loop_identifies_the_foam_brick():
     assert max(result.beliefs[-1]) > 0.9
 
 
-@SAME_AS_RING
 def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
     result, contacts = run_and_read("reset")
     ring, _ = trained()
@@ -240,7 +235,6 @@ def test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps():
     np.testing.assert_allclose(contacts.normal, ring.normal[row], atol=1e-9)
 
 
-@SAME_AS_RING
 def test_physics_with_reset_is_the_replay_of_the_ring():
     """The pose-free claim's control: put back every time, the live loop grasps exactly
     what the ring recorded, so it makes the replay's trial, grasp for grasp."""
@@ -253,7 +247,6 @@ def test_physics_with_reset_is_the_replay_of_the_ring():
     np.testing.assert_allclose(live.beliefs, recorded.beliefs, rtol=1e-9, atol=1e-12)
 
 
-@SAME_AS_RING
 def test_the_reset_test_holds_after_other_runs_on_its_runner():
     """The live tests share cached runners and run in any order (``pytest -p randomly``):
     after other runs on the same runner (here keep and a fresh shuffle), the reset test
