@@ -13,6 +13,10 @@ Errors of one area live next to the code that raises them and derive from
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
+
 
 class HapticDrakeError(Exception):
     """Base of every bad-input error; the message names what is wrong and where."""
@@ -40,3 +44,27 @@ class UsageError(HapticDrakeError, ValueError):
 
 USER_ERRORS: tuple[type[BaseException], ...] = (HapticDrakeError,)
 """What the CLI reports as bad input (one line, exit 2): the project's own types only."""
+
+
+_COMMAND_LINE: ContextVar[bool] = ContextVar("haptic_drake_command_line", default=False)
+
+
+def option(keyword: str, value: object = True) -> str:
+    """An option as a message should name it: ``force=True`` to a caller of the library,
+    ``--force`` on the command line (inside :func:`command_line_spelling`); ``value=None``
+    names the keyword alone (``out``). A message that names both misleads both: the
+    library raises, and only the CLI knows who called."""
+    if _COMMAND_LINE.get():
+        return "--" + keyword.replace("_", "-")
+    return keyword if value is None else f"{keyword}={value!r}"
+
+
+@contextmanager
+def command_line_spelling() -> Iterator[None]:
+    """Within: :func:`option` names the command-line flag (what ``haptic_drake.cli.main``
+    runs its verbs in)."""
+    token = _COMMAND_LINE.set(True)
+    try:
+        yield
+    finally:
+        _COMMAND_LINE.reset(token)

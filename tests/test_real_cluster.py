@@ -155,7 +155,7 @@ def test_a_sweep_dask_gives_up_on_stops_clearly_and_resume_finishes_it(tmp_path,
     out = tmp_path / "remote.npz"
     env = {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
     with real_cluster(tmp_path, env=env) as c:
-        with pytest.raises(SweepError, match=r"KilledWorker.* grasps are saved in .*--resume"):
+        with pytest.raises(SweepError, match=r"KilledWorker.* grasps are saved in .*resume=True"):
             _kill_worker_mid_sweep(c, out, SLOW)
         assert parts_dir(out).exists() and not out.exists()
         from distributed import Client

@@ -24,6 +24,7 @@ from haptic_drake.cli.models import add_models_parser
 from haptic_drake.cli.objects import add_objects_parser
 from haptic_drake.cli.reproduce import add_reproduce_parser
 from haptic_drake.cli.reporting import run_reporting
+from haptic_drake.errors import command_line_spelling
 
 REGISTRARS = (
     add_grasp_parser, add_identify_parser, add_models_parser, add_collect_parser, add_db_parser,
@@ -56,7 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     def output() -> object:
         return next((v for v in (getattr(args, f, None) for f in OUTPUT_FLAGS) if v), None)
 
-    return run_reporting(lambda: args.func(args), output=output)
+    with command_line_spelling():  # the library's messages name --force, not force=True
+        return run_reporting(lambda: args.func(args), output=output)
 
 
 if __name__ == "__main__":

@@ -51,7 +51,7 @@ from haptic_drake.data.database import (
 )
 from haptic_drake.data.lock import folder_lock
 from haptic_drake.data.poses import PoseSet, parse_pose_set, with_actions
-from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError
+from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError, option
 from haptic_drake.executors import executor_for
 from haptic_drake.failures import is_simulation_failure
 
@@ -518,7 +518,7 @@ def _resume_finished(out: Path, meta: dict[str, Any]) -> GraspDatabase:
         raise ResumeError(
             f"{out} is complete but was collected with "
             + "; ".join(problems)
-            + "; drop --resume to collect it again"
+            + f"; drop {option('resume')} to collect it again"
         )
     return db
 
@@ -530,8 +530,8 @@ def _refuse_overwrite(out: Path) -> None:
     except GraspDatabaseError:
         what = "a file that is not a grasp database"
     raise OutputPathError(
-        f"{out} already exists ({what}); pass force=True (--force) to replace it, "
-        "or choose another --out"
+        f"{out} already exists ({what}); pass {option('force')} to replace it, "
+        f"or choose another {option('out', None)}"
     )
 
 
@@ -636,7 +636,7 @@ def collect(
             saved_work = _has_saved_work(parts)
             if not resume and saved_work:
                 raise ResumeError(
-                    f"{parts} holds an unfinished sweep; pass resume=True (--resume) to finish "
+                    f"{parts} holds an unfinished sweep; pass {option('resume')} to finish "
                     "it, or delete the folder to start over"
                 )
             if out.exists() and not force and not saved_work:
@@ -764,7 +764,8 @@ def _run(
             else "no grasp had finished"
         )
         if _is_grasp_bug(error):  # a bug: its own type and traceback, with where things are
-            error.add_note(f"the sweep stopped; {where}: fix the cause and rerun with --resume")
+            error.add_note(f"the sweep stopped; {where}: fix the cause and rerun with "
+                           f"{option('resume')}")
             return error
         if isinstance(error, OSError) and error.errno == errno.ENOSPC:
             return error  # a full disk, named by the save (GraspDatabase.save)
@@ -791,7 +792,7 @@ def _unfinished_message(error: BaseException, where: str) -> str:
         what = f"a worker process died unexpectedly ({what})"
     return (
         f"sweep stopped: {what}. {where}; "
-        "fix the cause and rerun with resume=True (--resume) to finish the rest"
+        f"fix the cause and rerun with {option('resume')} to finish the rest"
     )
 
 

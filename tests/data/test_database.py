@@ -366,7 +366,7 @@ def test_interrupted_sweep_resumes_to_the_same_database(reference, tmp_path, mon
     assert _saved(out) == (["000-025_mug-00000.npz"],  # the first chunk, and the second's
                            ["000-025_mug-00001.000005.npz", "000-025_mug-00001.000006.npz"])
     monkeypatch.delenv(STOP_ENV)
-    with pytest.raises(ResumeError, match="unfinished sweep.*resume"):
+    with pytest.raises(ResumeError, match="unfinished sweep; pass resume=True to finish"):
         _collect(out)
     assert _collect(out, resume=True).equals(reference[1])
     assert load(out).equals(reference[1]) and not parts_dir(out).exists()
@@ -375,7 +375,7 @@ def test_interrupted_sweep_resumes_to_the_same_database(reference, tmp_path, mon
 def test_killed_worker_keeps_finished_chunks(reference, tmp_path, monkeypatch):
     out = tmp_path / "db.npz"
     monkeypatch.setenv(STOP_ENV, "exit:007_tuna_fish_can:300")  # pose 10: the last chunk
-    with _spawn_pool() as pool, pytest.raises(SweepError, match="worker process died.*--resume"):
+    with _spawn_pool() as pool, pytest.raises(SweepError, match="worker process died.*rerun with resume=True"):
         _collect(out, executor=pool)
     assert not out.exists()
     chunks, grasps = _saved(out)

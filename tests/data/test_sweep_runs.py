@@ -129,10 +129,14 @@ def test_collect_refuses_to_overwrite_any_other_file(capsys, tmp_path):
     notes.write_text("my notes\n")
     assert main(_argv(notes, "ring:2")) == 2
     err = capsys.readouterr().err
-    assert str(notes) in err and "not a grasp database" in err and "--force" in err
+    assert str(notes) in err and "not a grasp database" in err
+    # The command line names its flags, the library its keywords: each only its own.
+    assert "pass --force to replace it, or choose another --out" in err and "=True" not in err
     assert notes.read_text() == "my notes\n" and sorted(tmp_path.iterdir()) == [notes]
-    with pytest.raises(OutputPathError, match="force=True"):
+    with pytest.raises(OutputPathError) as library:
         collect("mug", "ring:2", notes, grasp_fn=slow_grasp, progress=False)
+    assert str(library.value).endswith("; pass force=True to replace it, or choose another out")
+    assert "--" not in str(library.value)
 
 
 def test_resuming_a_forced_sweep_needs_no_force(tmp_path, reference, monkeypatch):
@@ -153,7 +157,7 @@ def test_a_parts_folder_with_nothing_finished_never_replaces_the_database(tmp_pa
     out.write_bytes(reference.read_bytes())
     (parts_dir(out) / "grasps").mkdir(parents=True)
     (parts_dir(out) / "lock").write_text("999999 elsewhere\n")
-    with pytest.raises(OutputPathError, match="--force"):
+    with pytest.raises(OutputPathError, match="force=True"):
         collect("mug,bowl", "ring:12", out, grasp_fn=slow_grasp, chunk_size=5, progress=False)
     with pytest.warns(StaleLockWarning):
         db = collect("mug,bowl", "ring:12", out, grasp_fn=slow_grasp, chunk_size=5,
@@ -252,12 +256,16 @@ def test_killing_collect_ends_its_workers_and_loses_no_finished_grasp(capsys, tm
 # ---------------------------------------------------------------- interrupted inside a chunk
 
 
-def test_an_interrupt_inside_a_chunk_keeps_its_finished_grasps(tmp_path, reference,
+def test_an_interrupt_inside_a_chunk_keeps_its_finished_grasps(capsys, tmp_path, reference,
                                                                monkeypatch):
     out = tmp_path / "db.npz"
     monkeypatch.setenv(FAIL_ENV, "interrupt:120")  # the mug's 5th grasp, 1st chunk
     assert main(_argv(out)) == 130
     assert _saved_grasps(out) == 4  # poses 0-3 of the chunk
+    capsys.readouterr()
+    assert main(_argv(out, "ring:12")) == 2  # without --resume: refused, named as a flag
+    err = capsys.readouterr().err
+    assert "holds an unfinished sweep; pass --resume to finish it" in err and "=True" not in err
     monkeypatch.setenv(FAIL_ENV, "bug:0:025_mug")  # stops the resume if pose 0 is redone
     assert main(_argv(out, "ring:12", "--resume")) == 0
     assert _members(out) == _members(reference)
@@ -320,7 +328,7 @@ def test_a_bug_in_a_grasp_stops_the_sweep_with_its_traceback(tmp_path, monkeypat
     assert type(caught.value) is RuntimeError  # its own type, not a SweepError
     notes = "\n".join(caught.value.__notes__)
     assert "tests.data.test_sweep_runs:slow_grasp for 025_mug at yaw 150" in notes
-    assert "rerun with --resume" in notes
+    assert "rerun with resume=True" in notes and "--resume" not in notes
     assert not out.exists()
     if workers == 1:
         assert _saved_grasps(out) == 5  # what finished before it is kept
