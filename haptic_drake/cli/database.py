@@ -77,7 +77,8 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
     subset.add_argument("file", type=Path, help="grasp database (.npz)")
     subset.add_argument("--objects", required=True,
                         help="a named set (paper5, ycb20) or a comma list of object names")
-    subset.add_argument("--out", required=True, type=Path, help="database file to write (.npz)")
+    subset.add_argument("--out", required=True, type=Path,
+                        help="database file to write (its name ends in .npz)")
     subset.add_argument("--force", action="store_true", help="replace an existing --out")
     subset.set_defaults(func=run_db_subset)
     return p
@@ -191,10 +192,14 @@ def run_db_export(args: argparse.Namespace) -> int:
 def run_db_subset(args: argparse.Namespace) -> int:
     """``db subset``: the rows of some objects, saved atomically as a database."""
     from haptic_drake.catalog import resolve_objects
-    from haptic_drake.data.database import load
+    from haptic_drake.data.database import check_database_file, load
     from haptic_drake.data.subset import only_objects
-    from haptic_drake.errors import OutputPathError
+    from haptic_drake.errors import OutputPathError, UsageError
 
+    if not args.objects.replace(",", " ").strip():  # resolve_objects reads '' as the default set
+        raise UsageError(f"--objects {args.objects!r} names no object; give a set (paper5) "
+                         "or object names (mug,bowl)")
+    check_database_file(args.out)  # before reading a large file
     if args.out.exists() and _same_file(args.file, args.out):
         raise OutputPathError(f"--out {args.out} is the input database; give another file name")
     if args.out.exists() and not args.force:

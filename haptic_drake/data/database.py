@@ -194,6 +194,9 @@ def _disk_full(path: Path, needed: int) -> OSError:
     return OSError(errno.ENOSPC, message, str(path))
 
 
+DATABASE_SUFFIX = ".npz"
+
+
 def check_output_file(path: str | os.PathLike) -> Path:
     """Refuse, before any work, a path that cannot become a file (a folder, a missing folder).
 
@@ -210,6 +213,17 @@ def check_output_file(path: str | os.PathLike) -> Path:
         raise OutputPathError(f"cannot write {path}: directory {parent} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputPathError(f"cannot write {path}: directory {parent} is not writable")
+    return path
+
+
+def check_database_file(path: str | os.PathLike) -> Path:
+    """:func:`check_output_file` for a grasp database, whose name must end in ``.npz``:
+    what it is (a numpy zip), what ``collect`` and ``db subset`` are documented to write
+    and what a sweep's parts folder holds; ``y.txt`` would be a zip named as text."""
+    path = check_output_file(path)  # a folder is named as one first
+    if path.suffix != DATABASE_SUFFIX:
+        raise OutputPathError(f"{path}: a grasp database is an {DATABASE_SUFFIX} file; "
+                              f"give a file name ending in {DATABASE_SUFFIX}")
     return path
 
 
@@ -418,7 +432,7 @@ class GraspDatabase:
     def save(self, path: str | os.PathLike) -> Path:
         """Write the ``.npz`` atomically: readers see the old file or the whole new one."""
         self._check_shapes()
-        path = check_output_file(path)
+        path = check_database_file(path)
         version = self.metadata.get("format_version", FORMAT_VERSION)
         if any(getattr(self, k) is not None for k in OPTIONAL_FIELDS if k != "read_time"):
             version = max(version, 2) if isinstance(version, int) else FORMAT_VERSION

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from haptic_drake.catalog import resolve_object
-from haptic_drake.errors import UnknownObjectError
+from haptic_drake.errors import UnknownObjectError, UsageError
 
 
 def without_objects(db: Any, objects: Sequence[str]) -> Any:
@@ -50,6 +50,8 @@ def only_objects(db: Any, objects: Sequence[str]) -> Any:
     object order: the grasps a ``collect`` of just those objects would have written (each
     grasp depends on its object, pose and config alone), without collecting them again."""
     keep = {_ycb_id(o) for o in objects}
+    if not keep:
+        raise UsageError("objects is empty: name at least one object to keep")
     missing = sorted(keep - set(db.objects))
     if missing:
         raise UnknownObjectError(

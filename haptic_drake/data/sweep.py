@@ -46,7 +46,7 @@ from haptic_drake.data.database import (
     METADATA_KEYS,
     GraspDatabase,
     GraspDatabaseError,
-    check_output_file,
+    check_database_file,
     load,
 )
 from haptic_drake.data.lock import folder_lock
@@ -608,7 +608,7 @@ def collect(
         config_yaml, action_names = sweep_actions(config_yaml, object_ids, action_names)
     elif action_names is not None and (not action_names or len(set(action_names)) != len(action_names)):
         raise UsageError(f"actions must be one or more distinct names, got {action_names}")
-    out = check_output_file(out)
+    out = check_database_file(out)
     meta = {
         "format": FORMAT_NAME,
         "format_version": FORMAT_VERSION,

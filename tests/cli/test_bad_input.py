@@ -178,6 +178,14 @@ def test_collect_options_out_of_range(capsys, tmp_path, option):
     assert CALLS == [] and list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("name", ["y.txt", "y", "y.NPZ"])
+def test_collect_out_that_is_no_npz_is_refused_before_any_grasp(capsys, tmp_path, name):
+    out = tmp_path / name
+    _bad_input(capsys, _collect(out), f"{out}: a grasp database is an .npz file",
+               "ending in .npz")
+    assert CALLS == [] and list(tmp_path.iterdir()) == []
+
+
 def test_collect_unknown_object(capsys, tmp_path):
     argv = _collect(tmp_path / "db.npz")
     argv[argv.index("mug")] = "teapot"
