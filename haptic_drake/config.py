@@ -444,7 +444,8 @@ class GraspCycleConfig:
     foam brick wedged diagonally between F1 and F2; 0.125 s let the hand carry it off."""
     retreat_time: float = 0.125
     grip_closed_deg: float = 140.0
-    """Motor target when closing, in proximal-joint degrees (140 = fully closed)."""
+    """Motor target when closing, in proximal-joint degrees: (0, 140], 140 = fully closed
+    (the proximal joint's limit, ``barrett.PROXIMAL_LIMIT``)."""
     settle: SettleConfig | None = None
     """None (default): read at ``read_time``. A :class:`SettleConfig`: read as soon as the
     grasp has settled, ``read_time`` at the latest (the database records when). Not for
@@ -460,12 +461,20 @@ class GraspCycleConfig:
         return self.read_time + self.release_time + self.retreat_time
 
     def validate(self) -> None:
-        """One clear error for a schedule that cannot run."""
+        """One clear error, naming the dotted field, for a schedule that cannot run or a
+        grip the hand cannot make."""
         check_fields(self, "cycle")
-        if min(self.approach_time, self.close_time, self.release_time, self.retreat_time) <= 0:
-            raise ConfigError("grasp cycle: approach, close, release and retreat times must be > 0")
-        if self.close_start < 0 or self.hold_time < 0:
-            raise ConfigError("grasp cycle: close_start and hold_time must be >= 0")
+        for name in ("approach_time", "close_time", "release_time", "retreat_time"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"cycle.{name} must be > 0 s, got {getattr(self, name):g}")
+        for name in ("close_start", "hold_time"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"cycle.{name} must be >= 0 s, got {getattr(self, name):g}")
+        closed = math.degrees(barrett.PROXIMAL_LIMIT)  # the motor's range, proximal units
+        if not 0.0 < self.grip_closed_deg <= closed:
+            raise ConfigError(f"cycle.grip_closed_deg must be in (0, {closed:g}] (0 open, "
+                              f"{closed:g} the proximal joint's limit), got "
+                              f"{self.grip_closed_deg:g}")
         if self.read_time <= self.approach_time:
             raise ConfigError(
                 f"grasp cycle: contacts would be read at {self.read_time:g} s, before the "

@@ -108,6 +108,31 @@ def test_inf_only_where_it_means_something():
         load_config(GraspConfig, text="scene: {table: {object_feet: {hydroelastic_modulus: .inf}}}")
 
 
+@pytest.mark.parametrize("text, message", [
+    ("cycle: {grip_closed_deg: -50}", "cycle.grip_closed_deg must be in (0, 140] (0 open, 140 the "
+     "proximal joint's limit), got -50"),
+    ("cycle: {grip_closed_deg: 0}", "cycle.grip_closed_deg must be in (0, 140]"),
+    ("cycle: {grip_closed_deg: 140.5}", "cycle.grip_closed_deg must be in (0, 140]"),
+    ("cycle: {approach_time: 0}", "cycle.approach_time must be > 0 s, got 0"),
+    ("cycle: {close_time: -1}", "cycle.close_time must be > 0 s, got -1"),
+    ("cycle: {release_time: -0.25}", "cycle.release_time must be > 0 s, got -0.25"),
+    ("cycle: {retreat_time: 0}", "cycle.retreat_time must be > 0 s, got 0"),
+    ("cycle: {close_start: -0.1}", "cycle.close_start must be >= 0 s, got -0.1"),
+    ("cycle: {hold_time: -0.01}", "cycle.hold_time must be >= 0 s, got -0.01"),
+])
+def test_cycle_fields_out_of_range_name_the_dotted_field(tmp_path, text, message):
+    """The proximal joint closes over 0-140 deg (haptic_drake/assets/barrett.py): a grip
+    target outside it is refused, as every cycle time that cannot run."""
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        load_config(GraspConfig, path=path)
+    assert str(err.value).startswith(f"config file {path}: {message}")
+
+
+def test_the_fully_closed_grip_is_allowed():
+    assert load_config(GraspConfig, text="cycle: {grip_closed_deg: 140}").cycle.grip_closed_deg == 140
+
+
 def test_configs_built_in_python_are_walked_too():
     config = GraspConfig()
     config.cycle.hold_time = float("nan")
