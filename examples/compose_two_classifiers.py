@@ -25,6 +25,7 @@ from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams.compose import add_classifier, add_controller
+from haptic_drake.errors import UsageError
 from haptic_drake.recognition import Recognizer
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
@@ -38,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--replay", action="store_true", help="recorded grasps, no physics")
     args = parser.parse_args(argv)
+    if args.grasps < 1:
+        raise UsageError(f"--grasps must be >= 1, got {args.grasps}")
 
     ring = load(default_path(RING), check=False)
     base = RecognitionConfig()

@@ -19,7 +19,19 @@ from pathlib import Path
 import numpy as np
 
 from haptic_drake.contact_types import FINGER_NAMES, GraspPose
-from haptic_drake.sim.grasp import GraspRunner
+from haptic_drake.data.database import check_output_file
+from haptic_drake.errors import UsageError
+from haptic_drake.fileio import atomic_write_text
+from haptic_drake.sim.grasp import GraspRunner, validate_yaw
+
+
+def parse_yaws(text: str) -> list[float]:
+    """``--yaws`` as degrees, each in [0, 360): refused in one line before any grasp."""
+    try:
+        return [validate_yaw(float(y)) for y in text.split(",")]
+    except ValueError as e:  # not a number, or out of range
+        raise UsageError(f"--yaws {text!r}: {e}; give comma-separated hand yaws in "
+                         "degrees, e.g. 0,90,180,270") from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,6 +41,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--meshcat", action="store_true", help="show the grasps in Meshcat")
     parser.add_argument("--graphviz", type=Path, default=None, help="write the diagram as Graphviz")
     args = parser.parse_args(argv)
+    yaws = parse_yaws(args.yaws)
+    if args.graphviz is not None:
+        check_output_file(args.graphviz)  # a folder, or a missing one: before the build
 
     meshcat = None
     if args.meshcat:
@@ -37,9 +52,9 @@ def main(argv: list[str] | None = None) -> int:
         meshcat = start_meshcat()
     runner = GraspRunner(args.object, meshcat=meshcat)
     if args.graphviz is not None:
-        args.graphviz.write_text(runner.parts.diagram.GetGraphvizString())
+        atomic_write_text(args.graphviz, runner.parts.diagram.GetGraphvizString())
     print(f"{runner.object_id}: distances between contacts (mm) and normal angles (deg)")
-    for yaw in (float(y) for y in args.yaws.split(",")):
+    for yaw in yaws:
         outcome = runner.run(GraspPose(yaw_deg=yaw))
         c = outcome.contacts
         if not c.valid.all():

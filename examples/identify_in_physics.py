@@ -20,9 +20,11 @@ from pathlib import Path
 
 from haptic_drake.cli.identify import belief_columns
 from haptic_drake.data import load
+from haptic_drake.data.database import check_output_file
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import load_recognition_config, make_physics_loop
+from haptic_drake.fileio import atomic_write_text
 from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
 from haptic_drake.sim.placement import BETWEEN, grasp_config_for
 
@@ -42,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--graphviz", type=Path, help="write the diagram as Graphviz")
     parser.add_argument("--meshcat", action="store_true", help="watch it in Meshcat")
     args = parser.parse_args(argv)
+    if args.graphviz is not None:
+        check_output_file(args.graphviz)  # a folder, or a missing one: before the build
 
     meshcat = None
     if args.meshcat:
@@ -57,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
                               loop=loop_for(LoopCycleConfig(), args.between), meshcat=meshcat)
     runner = setup.runner
     if args.graphviz is not None:
-        args.graphviz.write_text(runner.parts.diagram.GetGraphvizString(max_depth=2))
+        atomic_write_text(args.graphviz, runner.parts.diagram.GetGraphvizString(max_depth=2))
     objects = belief_columns(runner.parts.classifier.objects)
     widths = [max(10, len(o)) for o in objects]
     print(f"{runner.object_id} in physics, {args.method}/{args.exploration}, between grasps: "

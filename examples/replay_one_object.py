@@ -17,6 +17,7 @@ from pathlib import Path
 from haptic_drake.data import load
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams import load_recognition_config, make_replay
+from haptic_drake.errors import UsageError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,6 +33,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--test", type=Path, default=None,
                         help="the grasps to replay (default: the training database)")
     args = parser.parse_args(argv)
+    if args.trials < 1:  # the library checks the rest (budget, threshold, names, files)
+        raise UsageError(f"--trials must be >= 1, got {args.trials}")
 
     train = load(args.train, check=False)
     test = load(args.test, check=False) if args.test is not None else train

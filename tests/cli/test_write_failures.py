@@ -330,6 +330,12 @@ def test_grasp_help_lists_every_catalogued_object(capsys):
     ("replay_one_object", ["--object", "teapot"], ["unknown object 'teapot'"]),
     ("replay_one_object", ["--train", "missing.npz"], ["missing.npz", "no such file"]),
     ("grasp_ring", ["--object", "teapot"], ["unknown object 'teapot'"]),
+    ("replay_one_object", ["--trials", "0"], ["--trials must be >= 1, got 0"]),
+    ("grasp_ring", ["--yaws", "abc"], ["--yaws 'abc'", "comma-separated hand yaws"]),
+    ("grasp_ring", ["--yaws", "0,720"], ["--yaws '0,720'", "[0, 360)"]),
+    ("grasp_ring", ["--graphviz", "missing_dir/x.dot"], ["missing_dir", "does not exist"]),
+    ("identify_in_physics", ["--graphviz", "missing_dir/x.dot"], ["missing_dir", "does not exist"]),
+    ("compose_two_classifiers", ["--grasps", "0"], ["--grasps must be >= 1, got 0"]),
 ])
 def test_the_examples_report_bad_input_as_the_cli_does(monkeypatch, capsys, name, argv,
                                                         words):
