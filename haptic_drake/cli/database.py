@@ -16,7 +16,9 @@ from typing import Any
 INFO_JSON_FIELDS = """\
 --json prints one object: file, grasps, objects (per object: object, grasps,
 all_valid_fraction, ok, no_contact, sim_failure, and failures = sim_failure, kept for
-scripts written against 0.1.0), metadata, models_match_installed, models_mismatch.
+scripts written against 0.1.0; with actions also grasps_per_action and
+all_valid_fraction_per_action), per_action (with actions: action, grasps,
+all_valid_fraction over all objects), metadata, models_match_installed, models_mismatch.
 """
 
 
@@ -30,9 +32,11 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
     verbs = p.add_subparsers(dest="db_command", metavar="{info,export,subset}", required=True)
     info = verbs.add_parser(
         "info",
-        help="per object: grasps, fraction with all three fingers in contact, failures; metadata",
+        help="per object: grasps, fraction with all three fingers in contact (per action "
+        "too), failures; metadata",
         description="Summarise a grasp database: per object the number of grasps, the "
-        "fraction with all three fingers on the object and the count of each status, then "
+        "fraction with all three fingers on the object (per action too, in a database of "
+        "several actions) and the count of each status, then "
         "the metadata (Drake version, model files, config) and whether the model files "
         "match the installed ones.",
         epilog=INFO_JSON_FIELDS,

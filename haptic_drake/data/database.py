@@ -97,7 +97,7 @@ from haptic_drake.contact_types import (
     GraspPose,
     HandReading,
 )
-from haptic_drake.data import provenance
+from haptic_drake.data import action_summary, provenance
 from haptic_drake.errors import HapticDrakeError, OutputPathError
 from haptic_drake.fileio import atomic_write
 
@@ -526,7 +526,9 @@ class GraspDatabase:
     # -- summary
 
     def info(self) -> dict[str, Any]:
-        """Per object: grasps, fraction with all three fingers valid, and a count per status."""
+        """Per object: grasps, fraction with all three fingers valid, and a count per status;
+        with ``action_index``, the grasps and that fraction per action, also over all
+        objects (``per_action``)."""
         per_object = []
         for k, name in enumerate(self.objects):
             rows = self.object_index == k
@@ -544,8 +546,13 @@ class GraspDatabase:
             if self.action_index is not None:
                 counts = np.bincount(self.action_index[rows], minlength=len(self.actions))
                 entry["grasps_per_action"] = [int(c) for c in counts]
+                entry["all_valid_fraction_per_action"] = action_summary.fractions_per_action(
+                    self, rows)
             per_object.append(entry)
-        return {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
+        info = {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
+        if self.action_index is not None:
+            info["per_action"] = action_summary.per_action(self)
+        return info
 
     def _hand_summary(self, rows: np.ndarray) -> dict[str, Any]:
         """Per object: the palm height's range (m), the mean proximal angle per finger
@@ -605,6 +612,7 @@ class GraspDatabase:
                 lines.append(f"{o['object']:<20} {height:>17} {proximal:>28} {touch:>12}")
         if self.action_index is not None:
             lines.append(f"actions: {', '.join(self.actions)}")
+            lines += action_summary.format_per_action(info, self.actions)
         hashes = self.model_hashes
         models = f"{len(hashes)} files, digest {provenance.hashes_digest(hashes)[:12]}"
         if installed_model_hashes is not None:

@@ -196,6 +196,39 @@ def test_actions_round_trip_and_are_checked(swept, tmp_path):
         load(lone.save(tmp_path / "lone.npz"), check=False)
 
 
+def test_db_info_gives_the_three_finger_rate_per_action(swept, tmp_path, capsys):
+    """Per object and over all objects, per action: the table and --json (fields added
+    beside grasps_per_action, nothing renamed)."""
+    path, db = swept
+    n = len(db)
+    action = (np.arange(n) % 2).astype(np.int32)
+    valid = np.ones((n, 3), dtype=bool)
+    mug, tuna = (np.flatnonzero(db.object_index == k) for k in (0, 1))
+    valid[mug[action[mug] == 1][:3], 0] = False  # the mug: 3 of its 6 spread30 grasps
+    valid[tuna[action[tuna] == 0][:1], 2] = False  # the tuna can: 1 of its 6 spread0 grasps
+    acted = _with(db, action_index=action, valid=valid,
+                  metadata={**db.metadata, "actions": ["spread0", "spread30"]})
+    out = acted.save(tmp_path / "acted.npz")
+    assert main(["db", "info", str(out), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert [o["grasps_per_action"] for o in info["objects"]] == [[6, 6], [6, 6]]
+    assert [o["all_valid_fraction_per_action"] for o in info["objects"]] == [[1.0, 0.5],
+                                                                            [5 / 6, 1.0]]
+    assert info["per_action"] == [
+        {"action": "spread0", "grasps": 12, "all_valid_fraction": 11 / 12},
+        {"action": "spread30", "grasps": 12, "all_valid_fraction": 0.75}]
+    assert [o["all_valid_fraction"] for o in info["objects"]] == [0.75, 11 / 12]  # as before
+    assert main(["db", "info", str(out)]) == 0
+    text = capsys.readouterr().out.splitlines()
+    table = text[text.index("all 3 valid per action:"):][:5]
+    assert table == ["all 3 valid per action:",
+                     "object                 spread0  spread30",
+                     "025_mug                100.0 %    50.0 %",
+                     "007_tuna_fish_can       83.3 %   100.0 %",
+                     "all objects             91.7 %    75.0 %"]
+    assert "per_action" not in db.info()  # a file of one action has no such table
+
+
 def test_joining_parts_with_and_without_readings_fills_unknown(swept):
     _, db = swept
     rows = db.rows_of("mug")
