@@ -47,6 +47,18 @@ from haptic_drake.sim.scene import GraspScene, add_grasp_scene
 
 FINGER_COLOURS = ("#1f77b4", "#2ca02c", "#ff7f0e")
 NORMAL_LENGTH = 0.03
+PNG_KEY = "haptic-drake grasp"
+"""The PNG text chunk that records what the picture shows (:func:`picture_record`)."""
+
+
+def picture_record(object_name: str, contacts: FingerContacts, title: str | None) -> str:
+    """What a picture shows, as JSON in its PNG text (object, title, the contacts as
+    ``grasp --json`` prints them): a committed picture can be checked against a fresh
+    run of its command instead of going stale unseen."""
+    import json
+
+    return json.dumps({"object": object_name, "title": title, "fingers": contacts.to_json()},
+                      sort_keys=True)
 """Drawn length of a contact normal (m)."""
 LIGHTS = [
     LightParameter(type="directional", frame="world", direction=[-0.3, 0.4, -1.0], intensity=0.8),
@@ -181,7 +193,8 @@ def _picture(object_name: str, positions: np.ndarray, contacts: FingerContacts,
         ax.text(10, 22, title, fontsize=12, color="black",
                 bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "none", "alpha": 0.8})
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
+    fig.savefig(buf, format="png", dpi=100, metadata={PNG_KEY: picture_record(
+        object_name, contacts, title)})
     plt.close(fig)
     return buf.getvalue()
 

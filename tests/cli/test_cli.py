@@ -36,6 +36,28 @@ def test_grasp_json_contract(capsys):
         assert len(finger["position"]) == 3 and len(finger["normal"]) == 3
         assert sum(v * v for v in finger["normal"]) == pytest.approx(1.0)
         assert finger["force"] > 0
+    _the_committed_picture_shows(out)
+
+
+def _the_committed_picture_shows(grasp: dict) -> None:
+    """docs/grasp_mug.png is this grasp (README: `grasp --object mug --yaw-deg 30
+    --render mug.png`): the contacts its PNG text records are those of the fresh run, so
+    a change to the physics fails here instead of leaving the picture stale. Regenerate
+    it with that command (`--render docs/grasp_mug.png`)."""
+    from PIL import Image
+
+    from haptic_drake.sim.render import PNG_KEY
+
+    picture = Path(__file__).resolve().parents[2] / "docs" / "grasp_mug.png"
+    with Image.open(picture) as image:
+        record = json.loads(image.text[PNG_KEY])
+    assert record["object"] == grasp["object"]
+    assert record["title"] == f"025_mug, hand yaw 30 deg: {grasp['status']}"
+    for drawn, fresh in zip(record["fingers"], grasp["fingers"], strict=True):
+        assert drawn["name"] == fresh["name"] and drawn["valid"] == fresh["valid"]
+        assert drawn["position"] == pytest.approx(fresh["position"], abs=1e-5), drawn["name"]
+        assert drawn["normal"] == pytest.approx(fresh["normal"], abs=1e-4), drawn["name"]
+        assert drawn["force"] == pytest.approx(fresh["force"], abs=0.01), drawn["name"]
 
 
 def test_grasp_table_output(capsys):
