@@ -125,7 +125,7 @@ def test_collect_refuses_to_overwrite_an_existing_database(capsys, tmp_path, ref
 
 
 def test_collect_refuses_to_overwrite_any_other_file(capsys, tmp_path):
-    notes = tmp_path / "notes.txt"
+    notes = tmp_path / "notes.npz"  # named as a database, but not one
     notes.write_text("my notes\n")
     assert main(_argv(notes, "ring:2")) == 2
     err = capsys.readouterr().err
