@@ -16,7 +16,9 @@ from typing import Any
 INFO_JSON_FIELDS = """\
 --json prints one object: file, grasps, objects (per object: object, grasps,
 all_valid_fraction, ok, no_contact, sim_failure, and failures = sim_failure, kept for
-scripts written against 0.1.0), metadata, models_match_installed, models_mismatch.
+scripts written against 0.1.0; with actions also grasps_per_action and
+all_valid_fraction_per_action), per_action (with actions: action, grasps,
+all_valid_fraction over all objects), metadata, models_match_installed, models_mismatch.
 """
 
 
@@ -30,9 +32,11 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
     verbs = p.add_subparsers(dest="db_command", metavar="{info,export,subset}", required=True)
     info = verbs.add_parser(
         "info",
-        help="per object: grasps, fraction with all three fingers in contact, failures; metadata",
+        help="per object: grasps, fraction with all three fingers in contact (per action "
+        "too), failures; metadata",
         description="Summarise a grasp database: per object the number of grasps, the "
-        "fraction with all three fingers on the object and the count of each status, then "
+        "fraction with all three fingers on the object (per action too, in a database of "
+        "several actions) and the count of each status, then "
         "the metadata (Drake version, model files, config) and whether the model files "
         "match the installed ones.",
         epilog=INFO_JSON_FIELDS,
@@ -77,7 +81,8 @@ def add_db_parser(subparsers: Any) -> argparse.ArgumentParser:
     subset.add_argument("file", type=Path, help="grasp database (.npz)")
     subset.add_argument("--objects", required=True,
                         help="a named set (paper5, ycb20) or a comma list of object names")
-    subset.add_argument("--out", required=True, type=Path, help="database file to write (.npz)")
+    subset.add_argument("--out", required=True, type=Path,
+                        help="database file to write (its name ends in .npz)")
     subset.add_argument("--force", action="store_true", help="replace an existing --out")
     subset.set_defaults(func=run_db_subset)
     return p
@@ -191,10 +196,14 @@ def run_db_export(args: argparse.Namespace) -> int:
 def run_db_subset(args: argparse.Namespace) -> int:
     """``db subset``: the rows of some objects, saved atomically as a database."""
     from haptic_drake.catalog import resolve_objects
-    from haptic_drake.data.database import load
+    from haptic_drake.data.database import check_database_file, load
     from haptic_drake.data.subset import only_objects
-    from haptic_drake.errors import OutputPathError
+    from haptic_drake.errors import OutputPathError, UsageError
 
+    if not args.objects.replace(",", " ").strip():  # resolve_objects reads '' as the default set
+        raise UsageError(f"--objects {args.objects!r} names no object; give a set (paper5) "
+                         "or object names (mug,bowl)")
+    check_database_file(args.out)  # before reading a large file
     if args.out.exists() and _same_file(args.file, args.out):
         raise OutputPathError(f"--out {args.out} is the input database; give another file name")
     if args.out.exists() and not args.force:

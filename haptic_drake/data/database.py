@@ -97,7 +97,7 @@ from haptic_drake.contact_types import (
     GraspPose,
     HandReading,
 )
-from haptic_drake.data import provenance
+from haptic_drake.data import action_summary, provenance
 from haptic_drake.errors import HapticDrakeError, OutputPathError
 from haptic_drake.fileio import atomic_write
 
@@ -194,6 +194,9 @@ def _disk_full(path: Path, needed: int) -> OSError:
     return OSError(errno.ENOSPC, message, str(path))
 
 
+DATABASE_SUFFIX = ".npz"
+
+
 def check_output_file(path: str | os.PathLike) -> Path:
     """Refuse, before any work, a path that cannot become a file (a folder, a missing folder).
 
@@ -210,6 +213,17 @@ def check_output_file(path: str | os.PathLike) -> Path:
         raise OutputPathError(f"cannot write {path}: directory {parent} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputPathError(f"cannot write {path}: directory {parent} is not writable")
+    return path
+
+
+def check_database_file(path: str | os.PathLike) -> Path:
+    """:func:`check_output_file` for a grasp database, whose name must end in ``.npz``:
+    what it is (a numpy zip), what ``collect`` and ``db subset`` are documented to write
+    and what a sweep's parts folder holds; ``y.txt`` would be a zip named as text."""
+    path = check_output_file(path)  # a folder is named as one first
+    if path.suffix != DATABASE_SUFFIX:
+        raise OutputPathError(f"{path}: a grasp database is an {DATABASE_SUFFIX} file; "
+                              f"give a file name ending in {DATABASE_SUFFIX}")
     return path
 
 
@@ -418,7 +432,7 @@ class GraspDatabase:
     def save(self, path: str | os.PathLike) -> Path:
         """Write the ``.npz`` atomically: readers see the old file or the whole new one."""
         self._check_shapes()
-        path = check_output_file(path)
+        path = check_database_file(path)
         version = self.metadata.get("format_version", FORMAT_VERSION)
         if any(getattr(self, k) is not None for k in OPTIONAL_FIELDS if k != "read_time"):
             version = max(version, 2) if isinstance(version, int) else FORMAT_VERSION
@@ -512,7 +526,9 @@ class GraspDatabase:
     # -- summary
 
     def info(self) -> dict[str, Any]:
-        """Per object: grasps, fraction with all three fingers valid, and a count per status."""
+        """Per object: grasps, fraction with all three fingers valid, and a count per status;
+        with ``action_index``, the grasps and that fraction per action, also over all
+        objects (``per_action``)."""
         per_object = []
         for k, name in enumerate(self.objects):
             rows = self.object_index == k
@@ -530,8 +546,13 @@ class GraspDatabase:
             if self.action_index is not None:
                 counts = np.bincount(self.action_index[rows], minlength=len(self.actions))
                 entry["grasps_per_action"] = [int(c) for c in counts]
+                entry["all_valid_fraction_per_action"] = action_summary.fractions_per_action(
+                    self, rows)
             per_object.append(entry)
-        return {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
+        info = {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
+        if self.action_index is not None:
+            info["per_action"] = action_summary.per_action(self)
+        return info
 
     def _hand_summary(self, rows: np.ndarray) -> dict[str, Any]:
         """Per object: the palm height's range (m), the mean proximal angle per finger
@@ -591,6 +612,7 @@ class GraspDatabase:
                 lines.append(f"{o['object']:<20} {height:>17} {proximal:>28} {touch:>12}")
         if self.action_index is not None:
             lines.append(f"actions: {', '.join(self.actions)}")
+            lines += action_summary.format_per_action(info, self.actions)
         hashes = self.model_hashes
         models = f"{len(hashes)} files, digest {provenance.hashes_digest(hashes)[:12]}"
         if installed_model_hashes is not None:
