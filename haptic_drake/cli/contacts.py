@@ -1,28 +1,24 @@
 """``identify --contacts FILE``: recognise measured contacts from a real hand.
 
-The contacts are read (:mod:`haptic_drake.data.measured`), played grasp by grasp into the
-same :class:`~haptic_drake.recognition.classifier.PPFClassifier` the other loops use, and
-the belief after each grasp and the decision are printed. The hand is not commanded (the
-grasps are what the file holds), so there is no exploration strategy.
+The contacts are read (:mod:`haptic_drake.data.measured`), each grasp's action checked
+against the training databases' actions, and played grasp by grasp into the same
+:class:`~haptic_drake.recognition.classifier.PPFClassifier` the other loops use (its keys
+carry the grasp's action, as the replay's do); the belief after each grasp and the
+decision are printed. The hand is not commanded (the grasps are what the file holds), so
+there is no exploration strategy. The recognition is the run's (``--scenario``,
+``--config`` and the flags, ``--reject`` included), as for a replay.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
 from haptic_drake.errors import UsageError
 
 
-def run_identify_contacts(args: argparse.Namespace) -> int:
-    from haptic_drake.catalog import resolve_object
-    from haptic_drake.data import load
-    from haptic_drake.data.defaults import train_paths_for
-    from haptic_drake.data.measured import identify_measured, read_contacts
-    from haptic_drake.recognition.config import load_recognition_config
-    from haptic_drake.recognition.config import validate_threshold
-    from haptic_drake.recognition.recognizer import Recognizer
-
+def _check_flags(args: argparse.Namespace) -> None:
     if args.contacts is None:
         raise UsageError("--object is required (or --contacts FILE: measured contacts)")
     for flag, value in (("--physics", args.physics), ("--replay", args.replay),
@@ -32,31 +28,40 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
             raise UsageError(f"--contacts and {flag} exclude each other")
     if args.exploration != "passive":
         raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
-    expected = resolve_object(args.object).ycb_id if args.object else None
-    config = load_recognition_config(args.config, args.method, args.likelihood)
-    from haptic_drake.recognition.observations import hand_families
 
+
+def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int:
+    """The verb on a contacts file; ``scenario``: the effective run of
+    :func:`~haptic_drake.cli.identify.effective_scenario` (its recognition: method,
+    likelihood, threshold, reject option), else the flags'."""
+    from haptic_drake.catalog import resolve_object
+    from haptic_drake.cli.identify import _stderr_line, effective_scenario
+    from haptic_drake.cli.identify_files import _leave_out
+    from haptic_drake.data import load
+    from haptic_drake.data.defaults import train_paths_for
+    from haptic_drake.data.measured import identify_measured, read_contacts, resolve_actions
+    from haptic_drake.recognition.observations import hand_families
+    from haptic_drake.recognition.open_set import decision_name
+    from haptic_drake.recognition.recognizer import Recognizer
+
+    _check_flags(args)
+    config = (scenario if scenario is not None else effective_scenario(args)).recognition
+    expected = resolve_object(args.object).ycb_id if args.object else None
     if hand_families(config.features.method):
         raise UsageError(f"--contacts: measured contacts carry no hand reading, so method "
                          f"{config.features.method} cannot be used; choose PN, P or triangle")
-    if getattr(args, "reject", False):
-        from dataclasses import replace
-
-        config = replace(config, open_set=replace(config.open_set, enabled=True))
-    threshold = config.threshold if args.threshold is None else args.threshold
-    validate_threshold(threshold)
+    threshold = config.threshold
     grasps = read_contacts(args.contacts)
     budget = len(grasps) if args.budget is None else args.budget
     if budget < 1:
         raise UsageError(f"--budget must be >= 1 grasp, got {budget}")
     train_paths = list(args.train or train_paths_for([args.object] if args.object else None))
-    from haptic_drake.cli.identify_files import _leave_out
-
     train_dbs = _leave_out([load(p, check=False) for p in train_paths], args.leave_out or ())
+    grasps, warning = resolve_actions(grasps, train_dbs)
+    if warning is not None:
+        _stderr_line("warning")(warning)
     recognizer = Recognizer.train(train_dbs, config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
-    from haptic_drake.recognition.open_set import decision_name
-
     decided = decision_name(result.decision, result.objects)
     if args.json:
         print(json.dumps({
@@ -64,23 +69,38 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
             "method": config.features.method, "likelihood": config.likelihood.name,
             "threshold": threshold, "seed": args.seed, "grasps": result.grasps,
             "beliefs": result.beliefs, "grasp_labels": result.labels,
+            "actions": result.actions,
             "decision": decided, "decided": decided is not None, "expected": expected,
             "correct": None if expected is None else decided == expected,
+            "reject": config.open_set.enabled,
+            "unknown_beliefs": [round(u, 6) for u in result.unknown_beliefs],
+            "left_out": list(dict.fromkeys(resolve_object(o).ycb_id
+                                           for o in args.leave_out or ())),
             "train": [str(p) for p in train_paths],
         }, indent=2))
     else:
-        short = [o.split("_", 1)[-1][:10] for o in result.objects]
-        print(f"{'grasp':>5} {'from':>16}  " + " ".join(f"{s:>10}" for s in short))
-        for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
-            print(f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief))
-        if decided == "unknown":
-            print(f"decision: unknown after {result.grasps} grasps (P(unknown) > {threshold:g})")
-        elif decided is not None:
-            verdict = "" if expected is None else ("; correct" if decided == expected
-                                                   else f"; WRONG, expected {expected}")
-            print(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
-        else:
-            print(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")
+        print(_format(result, decided, expected, threshold, config.open_set.enabled))
     if decided == "unknown":
         return 3
     return 0 if decided is not None else 1
+
+
+def _format(result: Any, decided: str | None, expected: str | None, threshold: float,
+            reject: bool) -> str:
+    """The belief after each grasp (with the reject option, a last column P(unknown)),
+    then the decision."""
+    short = [o.split("_", 1)[-1][:10] for o in result.objects]
+    head = f"{'grasp':>5} {'from':>16}  " + " ".join(f"{s:>10}" for s in short)
+    lines = [head + (f" {'P(unknown)':>10}" if reject else "")]
+    for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
+        row = f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief)
+        lines.append(row + (f" {result.unknown_beliefs[g - 1]:10.4f}" if reject else ""))
+    if decided == "unknown":
+        lines.append(f"decision: unknown after {result.grasps} grasps (P(unknown) > {threshold:g})")
+    elif decided is not None:
+        verdict = "" if expected is None else ("; correct" if decided == expected
+                                               else f"; WRONG, expected {expected}")
+        lines.append(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
+    else:
+        lines.append(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")
+    return "\n".join(lines)

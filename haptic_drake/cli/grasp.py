@@ -24,8 +24,18 @@ or the --render picture could not be written (the result is printed first); 2 ba
 (nothing is built); 130 interrupted (no picture written).
 
 --json prints one object: object, yaw_deg, status, reason, frame ("palm"), units,
-fingers (name, valid, position, normal, force) and wall_time_s.
+fingers (name, valid, position, normal, force) and wall_time_s. --json-lines prints the
+same record on one line, with the grasp's action (its name) too: records that
+`identify --contacts` reads, one per line (for y in 0 90; do haptic-drake grasp
+--object mug --yaw-deg $y --json-lines; done | haptic-drake identify --contacts -).
 """
+
+
+def format_deg(value: float) -> str:
+    """An angle in degrees as short as it reads back exactly (30 -> "30", 359.9999999
+    stays "359.9999999", where ``:g`` printed "360", a yaw ``grasp`` refuses)."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
 
 
 def check_render_path(path: Path) -> None:
@@ -49,9 +59,11 @@ def write_render(path: Path, object_name: str, positions: Any, contacts: Any, co
     one error line and False, never a traceback that hides the result."""
     from haptic_drake.errors import OutputPathError
     from haptic_drake.fileio import disk_full_in, disk_full_message
-    from haptic_drake.sim.render import render_grasp
+    from haptic_drake.interrupts import interrupts_held
 
     sys.stdout.flush()  # the result out first, whatever happens to the picture
+    with interrupts_held():  # pybind11 turns a Ctrl-C in a pydrake module's import into
+        from haptic_drake.sim.render import render_grasp  # "ImportError: initialization failed"
     try:
         render_grasp(object_name, positions, contacts, path, config, title=title)
     except (OSError, OutputPathError) as e:
@@ -113,8 +125,8 @@ def run_grasp(args: argparse.Namespace) -> int:
         action = (config or GraspConfig()).scene.action_index(args.action)
     runner = GraspRunner(info.ycb_id, config, meshcat)
     outcome = runner.run(GraspPose(yaw_deg=yaw, action_index=action))
-    if args.json:
-        print(json.dumps({
+    if args.json or args.json_lines:
+        record = {
             "object": info.ycb_id,
             "yaw_deg": yaw,
             "status": outcome.status,
@@ -123,9 +135,12 @@ def run_grasp(args: argparse.Namespace) -> int:
             "units": {"position": "m", "force": "N"},
             "fingers": outcome.contacts.to_json(),
             "wall_time_s": round(runner.last_wall_time, 4),
-        }, indent=2))
+        }
+        if args.json_lines:  # one line, and the action that identify --contacts reads
+            record["action"] = (config or GraspConfig()).scene.actions[action].name
+        print(json.dumps(record, indent=None if args.json_lines else 2))
     else:
-        print(f"{info.ycb_id} at yaw {yaw:g} deg: {outcome.status}"
+        print(f"{info.ycb_id} at yaw {format_deg(yaw)} deg: {outcome.status}"
               + (f" ({outcome.reason})" if outcome.reason else ""))
         print("finger  valid   position in palm frame [mm]      outward normal            force [N]")
         for finger in outcome.contacts.to_json():
@@ -140,7 +155,7 @@ def run_grasp(args: argparse.Namespace) -> int:
     if args.render is not None and runner.last_read_positions is not None:
         rendered = write_render(
             args.render, info.ycb_id, runner.last_read_positions, outcome.contacts,
-            runner.config, title=f"{info.ycb_id}, hand yaw {yaw:g} deg: {outcome.status}")
+            runner.config, title=f"{info.ycb_id}, hand yaw {format_deg(yaw)} deg: {outcome.status}")
         if rendered:
             print(f"picture of the grasp at the read: {args.render}", file=sys.stderr)
     if meshcat is not None:
@@ -169,7 +184,11 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
     grasp.add_argument("--yaw-deg", type=float, default=0.0,
                        help="hand yaw about the object's vertical axis, degrees in [0, 360), "
                        "counterclockwise seen from above (default 0)")
-    grasp.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    output = grasp.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    output.add_argument("--json-lines", action="store_true",
+                        help="print the JSON record on one line, with the grasp's action: "
+                        "what `identify --contacts -` reads, one grasp per line")
     grasp.add_argument("--meshcat", action="store_true", help="show the grasp live in Meshcat (needs DRAKE_ALLOW_NETWORK to allow meshcat)")
     grasp.add_argument("--config", type=Path, default=None, help="GraspConfig YAML file")
     grasp.add_argument("--action", default=None, metavar="NAME",

@@ -197,7 +197,7 @@ def run_identify(args: argparse.Namespace) -> int:
     if args.contacts is not None or args.object is None:  # measured contacts
         from haptic_drake.cli.contacts import run_identify_contacts
 
-        return run_identify_contacts(args)
+        return run_identify_contacts(args, scenario)
     _check_physics_flags(args)
     if args.physics:
         return run_identify_physics(args, scenario)

@@ -4,7 +4,9 @@
   ``PROG: error: ...``, exit 2.
 - A full disk or quota (``OSError`` ENOSPC/EDQUOT, also as the cause of another error):
   one line naming the path, the free space and what the write needed, exit 1.
-- Ctrl-C: ``PROG: interrupted``, exit 130.
+- Ctrl-C: ``PROG: interrupted``, exit 130 (also when a library turned it into another
+  error: pybind11 raises ``ImportError: initialization failed`` from a KeyboardInterrupt
+  that lands in a pydrake module's import).
 - A closed pipe on stdout (``haptic-drake db info BIG.npz | head -1``): quiet, exit 141
   (128 + SIGPIPE, what the shell reports for a tool that SIGPIPE stopped).
 - Anything else is a bug or an internal failure and keeps its traceback.
@@ -56,6 +58,17 @@ def _stdout_broken() -> bool:
     return True
 
 
+def _caused_by_interrupt(err: BaseException) -> bool:
+    """True when a KeyboardInterrupt is the direct cause of ``err`` (or of its cause)."""
+    seen = set()
+    while err.__cause__ is not None and id(err) not in seen:
+        seen.add(id(err))
+        err = err.__cause__
+        if isinstance(err, KeyboardInterrupt):
+            return True
+    return False
+
+
 def run_reporting(run: Callable[[], Any], prog: str = "haptic-drake",
                   output: Callable[[], Any] | None = None) -> int:
     """``run()`` with the command line's error reporting; returns the exit status.
@@ -74,6 +87,9 @@ def run_reporting(run: Callable[[], Any], prog: str = "haptic-drake",
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130
     except Exception as err:
+        if _caused_by_interrupt(err):
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return 130
         full = disk_full_in(err)
         if full is not None:
             hint = output() if output is not None else None

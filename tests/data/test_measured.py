@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -91,7 +92,7 @@ def _edit(rows, index, column, value, header):
     ("valid yes", r"line 2: valid must be 0 or 1, got 'yes'"),
     ("finger F4", r"line 4: finger must be one of F1, F2, F3, got 'F4'"),
     ("short row", r"line 3: 5 cells, the header has 17"),
-    ("long normal", r"line 2: the normal is not a unit vector"),
+    ("long normal", r"line 2: F1: the normal is not a unit vector"),
     ("no header column", r"line 1: missing column\(s\) nz"),
 ])
 def test_a_bad_file_is_one_clear_line(exported, tmp_path, capsys, change, message):
@@ -148,3 +149,227 @@ def test_json_lines_on_standard_input(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr("sys.stdin", io.StringIO('{"fingers": [{"name": "F1", "valid": 1}]}\n'))
     assert main(["identify", "--contacts", "-"]) == 2
     assert "standard input: line 1: F1: valid must be true or false" in capsys.readouterr().err
+
+
+# --- the grasp's action (issue 25) -----------------------------------------------------
+
+POLICY_HELDOUT = "grasps_paper5_heldout20x3.npz"
+"""Held-out grasps of the default 3-action databases (spread0, spread30, tripod)."""
+
+
+@pytest.fixture(scope="module")
+def exported_actions(tmp_path_factory):
+    """The default held-out grasps as `db export` writes them: with ``action_index``."""
+    path = tmp_path_factory.mktemp("actions") / "heldout20x3.csv"
+    assert main(["db", "export", str(default_path(POLICY_HELDOUT)), "--csv", str(path)]) == 0
+    rows = list(csv.reader(path.open()))
+    return rows[0], rows[1:]
+
+
+def _of(exported, ycb_id, action):
+    header, rows = exported
+    return [r for r in rows if r[0] == ycb_id and r[header.index("action_index")] == str(action)]
+
+
+@pytest.mark.parametrize("ycb_id, action", [
+    ("024_bowl", 1), ("025_mug", 2), ("055_baseball", 2), ("007_tuna_fish_can", 1)])
+def test_rows_of_spread30_and_tripod_are_named_by_their_own_action(
+        exported_actions, tmp_path, capsys, ycb_id, action):
+    """Looked up with action 0's keys they were named bowl -> mug, mug -> baseball,
+    baseball -> foam brick, tuna can -> baseball; each grasp's keys carry its action."""
+    header, _ = exported_actions
+    path = _write(tmp_path / "m.csv", header, _of(exported_actions, ycb_id, action))
+    assert main(["identify", "--contacts", str(path), "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["decision"] == ycb_id and out["actions"] == [action] * out["grasps"]
+    assert captured.err == ""  # the file gives the action: no warning
+
+
+def test_an_action_column_by_name(exported_actions, tmp_path, capsys):
+    header, _ = exported_actions
+    rows = _of(exported_actions, "024_bowl", 1)
+    header = [h if h != "action_index" else "action" for h in header]
+    rows = [[c if i != header.index("action") else "spread30" for i, c in enumerate(r)]
+            for r in rows]
+    path = _write(tmp_path / "named.csv", header, rows)
+    assert main(["identify", "--contacts", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["decision"] == "024_bowl" and set(out["actions"]) == {1}
+
+
+@pytest.mark.parametrize("value, message", [
+    ("pinch", "line 2: unknown action 'pinch'; the training databases' actions are "
+              "0 spread0, 1 spread30, 2 tripod"),
+    ("7", "line 2: unknown action 7; the training databases' actions are 0 spread0, "
+          "1 spread30, 2 tripod")])
+def test_an_action_the_training_lacks_is_one_line(exported_actions, tmp_path, capsys, value,
+                                                  message):
+    header, _ = exported_actions
+    rows = [list(r) for r in _of(exported_actions, "025_mug", 0)[:3]]
+    for r in rows:
+        r[header.index("action_index")] = value
+    path = _write(tmp_path / "act.csv", header, rows)
+    assert main(["identify", "--contacts", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"haptic-drake: error: {path}: {message}\n"
+
+
+def test_the_rows_of_one_grasp_share_its_action(exported_actions, tmp_path):
+    header, _ = exported_actions
+    rows = [list(r) for r in _of(exported_actions, "025_mug", 0)[:3]]
+    rows[2][header.index("action_index")] = "2"
+    with pytest.raises(ContactsFileError, match="line 4: grasp 0 has action 2 here and 0 on "
+                                                "line 2: one grasp, one action"):
+        read_contacts(_write(tmp_path / "mixed.csv", header, rows))
+
+
+def test_without_an_action_every_grasp_is_action_0_with_one_warning(
+        exported_actions, tmp_path, capsys):
+    header, _ = exported_actions
+    keep = header.index("action_index")
+    rows = [r[:keep] + r[keep + 1:] for r in _of(exported_actions, "024_bowl", 0)]
+    path = _write(tmp_path / "bare.csv", header[:keep] + header[keep + 1:], rows)
+    assert main(["identify", "--contacts", str(path), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["decision"] == "024_bowl"
+    assert captured.err == (f"haptic-drake: warning: {path}: 20 of 20 grasps give no action: "
+                            "read as action 0 (spread0); the training has 0 spread0, "
+                            "1 spread30, 2 tripod (give an action column or field, its name "
+                            "or index)\n")
+    ring = str(default_path(HELDOUT).with_name("grasps_ring360.npz"))  # one action: no warning
+    assert main(["identify", "--contacts", str(path), "--train", ring]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_the_reject_option_is_the_runs_and_shows_as_in_a_replay(exported_actions, tmp_path,
+                                                                 capsys):
+    """An object left out is "unknown" (exit 3) from a file of its tripod grasps; the
+    scenario's reject option counts as --reject does; P(unknown) is printed."""
+    header, _ = exported_actions
+    path = _write(tmp_path / "ball.csv", header, _of(exported_actions, "055_baseball", 2))
+    args = ["identify", "--contacts", str(path), "--leave-out", "baseball"]
+    assert main([*args, "--reject", "--json"]) == 3
+    out = json.loads(capsys.readouterr().out)
+    assert (out["decision"], out["reject"], out["left_out"]) == ("unknown", True, ["055_baseball"])
+    assert len(out["unknown_beliefs"]) == out["grasps"] and out["unknown_beliefs"][-1] > 0.99
+    scenario = tmp_path / "reject.yaml"
+    scenario.write_text("recognition:\n  open_set:\n    enabled: true\n")
+    assert main([*args, "--scenario", str(scenario)]) == 3
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].endswith("P(unknown)") and table[-1].startswith("decision: unknown after")
+
+
+# --- grasp records on a pipe; what a contact may be (issue 25) ------------------------
+
+
+def _record(db, i, **extra):
+    return {"object": db.objects[db.object_index[i]], "yaw_deg": float(db.yaw_deg[i]),
+            "status": "ok", "reason": "", "frame": "palm",
+            "units": {"position": "m", "force": "N"},
+            "fingers": db.outcome(i).contacts.to_json(), "wall_time_s": 1.0, **extra}
+
+
+def test_grasp_json_lines_and_grasp_json_records_are_read_field_by_field(monkeypatch, capsys):
+    """What `grasp --json-lines` prints (one line, with the action) and `grasp --json`
+    (pretty-printed), one after another on standard input, as `grasp ... | identify
+    --contacts -` gives them."""
+    import io
+
+    import haptic_drake.sim.grasp as sim_grasp
+    from haptic_drake.contact_types import GraspOutcome
+
+    db = load(default_path(POLICY_HELDOUT), check=False)
+    rows = [i for i in db.rows_of("024_bowl") if db.action_index[i] == 1][:3]
+    played = iter(rows)
+
+    class RowRunner:  # a grasp answered by a recorded one, instead of the physics
+        def __init__(self, object_id, config=None, meshcat=None):
+            self.last_wall_time, self.last_read_positions = 1.0, None
+
+        def run(self, pose):
+            assert pose.action_index == 1
+            i = next(played)
+            return GraspOutcome(db.objects[db.object_index[i]], pose, db.outcome(i).contacts, "ok")
+
+    monkeypatch.setattr(sim_grasp, "GraspRunner", RowRunner)
+    printed = ""
+    for flag in ("--json-lines", "--json-lines", "--json"):
+        assert main(["grasp", "--object", "bowl", "--action", "spread30", "--yaw-deg", "30",
+                     flag]) == 0
+        printed += capsys.readouterr().out
+    lines = printed.splitlines()
+    assert json.loads(lines[0])["action"] == "spread30" and "action" not in json.loads(
+        "\n".join(lines[2:]))  # --json as it was
+    monkeypatch.setattr("sys.stdin", io.StringIO(printed))
+    grasps = read_contacts("-")
+    assert [g.label for g in grasps] == ["line 1", "line 2", "line 3"]
+    assert [g.action_given for g in grasps] == ["spread30", "spread30", None]
+    for g, i in zip(grasps, rows):
+        np.testing.assert_array_equal(g.contacts.position, db.position[i])
+        np.testing.assert_array_equal(g.contacts.valid, db.valid[i])
+        np.testing.assert_allclose(g.contacts.normal, db.normal[i], atol=1e-15)
+        np.testing.assert_array_equal(g.contacts.force, db.force[i])
+        assert g.yaw_deg == 30.0
+    monkeypatch.setattr("sys.stdin", io.StringIO(printed))
+    assert main(["identify", "--contacts", "-", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["actions"][:2] == [1, 1] and out["grasp_labels"][0] == "line 1"
+
+
+def _bowl_line(db, **change):
+    record = _record(db, db.rows_of("024_bowl")[0])
+    finger = record["fingers"][0]
+    for key, value in change.items():
+        if key in finger:
+            finger[key] = value
+        else:
+            record[key] = value
+    return json.dumps(record)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"position": [float("nan"), 0.0, 0.15]}, "line 2: F1: position is not finite: [nan, 0.0, 0.15]"),
+    ({"normal": [float("nan"), 0.0, 1.0]}, "line 2: F1: normal is not finite"),
+    ({"position": [1e9, 0.0, 0.15]}, "line 2: F1: position is 1e+09 m from the palm frame's "
+                                     "origin, farther than the hand reaches (0.240 m)"),
+    ({"force": -5.0}, "line 2: F1: force must be >= 0 N (or left out), got -5.0"),
+    ({"force": float("nan")}, "line 2: F1: force is not finite: NaN"),
+    ({"yaw_deg": 720.0}, "line 2: yaw_deg: yaw 720.0 deg is out of range: the hand yaw "
+                         "must be in [0, 360)"),
+    ({"frame": "world"}, "line 2: frame must be \"palm\""),
+    ({"action": [1]}, "line 2: action must be a name or an index, got [1]"),
+])
+def test_a_json_record_outside_what_the_hand_measures_is_one_line(tmp_path, capsys, change,
+                                                                   message):
+    db = load(default_path(HELDOUT), check=False)
+    path = tmp_path / "grasps.jsonl"
+    path.write_text(_bowl_line(db) + "\n" + _bowl_line(db, **change) + "\n")
+    assert main(["identify", "--contacts", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"haptic-drake: error: {path}: {message}") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("column, value, message", [
+    ("px", "1e9", "line 2: F1: position is 1e+09 m from the palm frame's origin"),
+    ("force", "-1", "line 2: F1: force must be >= 0 N (or left out), got -1.0"),
+    ("yaw_deg", "720", "line 2: yaw_deg: yaw 720.0 deg is out of range"),
+    ("yaw_deg", "-0.5", "line 2: yaw_deg: yaw -0.5 deg is out of range"),
+])
+def test_a_csv_row_outside_what_the_hand_measures_is_one_line(exported, tmp_path, column,
+                                                              value, message):
+    header, rows = exported
+    path = _write(tmp_path / "far.csv", header, _edit(rows[:3], 0, column, value, header))
+    with pytest.raises(ContactsFileError, match=re.escape(message)):
+        read_contacts(path)
+
+
+def test_the_hand_reach_bounds_every_committed_contact():
+    """The bound refuses nothing the hand measured (the farthest: 0.196 m)."""
+    from haptic_drake.data.defaults import data_dir
+    from haptic_drake.data.measured import HAND_REACH
+
+    assert HAND_REACH == pytest.approx(0.2397, abs=1e-4)
+    for path in sorted(data_dir().glob("*.npz")):
+        db = load(path, check=False)
+        assert np.linalg.norm(db.position[db.valid], axis=1).max() < HAND_REACH - 0.04
