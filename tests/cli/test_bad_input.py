@@ -201,6 +201,23 @@ def test_grasp_yaw_out_of_range(capsys, yaw):
     _bad_input(capsys, ["grasp", "--object", "mug", "--yaw-deg", yaw], "--yaw-deg", "[0, 360)")
 
 
+def test_grasp_prints_the_yaw_it_took_not_one_it_refuses(capsys, monkeypatch):
+    """359.9999999 was printed "yaw 360", a yaw grasp refuses; 30 stays "30"."""
+    import haptic_drake.sim.grasp as grasp
+
+    class Synthetic:
+        def __init__(self, object_id, config=None, meshcat=None):
+            self.object_id, self.last_wall_time, self.last_read_positions = object_id, 0.1, None
+
+        def run(self, pose):
+            return synthetic_grasp(self.object_id, pose, None)
+
+    monkeypatch.setattr(grasp, "GraspRunner", Synthetic)
+    for yaw in ("359.9999999", "30", "12.5"):
+        assert main(["grasp", "--object", "mug", "--yaw-deg", yaw]) == 0
+        assert capsys.readouterr().out.startswith(f"025_mug at yaw {yaw} deg: ")
+
+
 # --------------------------------------------------------------------------- database files
 
 

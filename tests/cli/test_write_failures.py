@@ -217,6 +217,50 @@ def test_ctrl_c_at_the_start_of_the_render_stops_it_with_no_picture(monkeypatch,
     assert sorted(os.listdir(tmp_path)) == []  # no temporary file either
 
 
+def test_ctrl_c_while_the_render_module_imports_is_an_interrupt_with_no_picture(
+        monkeypatch, capsys, tmp_path):
+    """A Ctrl-C in the first milliseconds of the render landed in pydrake's module
+    imports, which pybind11 turns into "ImportError: initialization failed" (a traceback,
+    exit 1, in 7 of 9 tries). A stand-in import does what pybind11 does."""
+    import importlib.abc
+
+    import haptic_drake.sim.grasp as grasp
+
+    class InterruptedImport(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path, target=None):
+            if name == "haptic_drake.sim.render":
+                try:
+                    os.kill(os.getpid(), signal.SIGINT)
+                    for _ in range(10_000):  # the Python handler runs here
+                        pass
+                except KeyboardInterrupt as e:
+                    raise ImportError("initialization failed") from e
+            return None  # the usual finders import it
+
+    monkeypatch.setattr(grasp, "GraspRunner", FakeRunner)
+    monkeypatch.delitem(sys.modules, "haptic_drake.sim.render", raising=False)
+    monkeypatch.setattr(sys, "meta_path", [InterruptedImport(), *sys.meta_path])
+    picture = tmp_path / "x.png"
+    assert main(["grasp", "--object", "foam_brick", "--render", str(picture)]) == 130
+    assert capsys.readouterr().err == "haptic-drake: interrupted\n"
+    assert sorted(os.listdir(tmp_path)) == []
+
+
+def test_an_error_a_library_raised_from_a_ctrl_c_is_an_interrupt(capsys):
+    from haptic_drake.cli.reporting import run_reporting
+
+    def interrupted():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as e:
+            raise ImportError("initialization failed") from e
+
+    assert run_reporting(interrupted) == 130
+    assert capsys.readouterr().err == "haptic-drake: interrupted\n"
+    with pytest.raises(ImportError):  # an ImportError of its own stays a failure
+        run_reporting(lambda: __import__("no_such_module_here"))
+
+
 # --------------------------------------------------------------------------- disk full
 
 
