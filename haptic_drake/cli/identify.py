@@ -55,8 +55,11 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_catalog_option(p)
     p.add_argument("--contacts", metavar="FILE", default=None,
                    help="identify measured contacts from a real hand instead: a CSV in the "
-                   "`db export` layout, or JSON lines ('-': standard input); --object is then "
-                   "optional (the object you expect). docs/objects.md")
+                   "`db export` layout, or JSON grasp records such as `grasp --json-lines` "
+                   "prints ('-': standard input), each grasp with its action (a CSV column "
+                   "or JSON field `action`, name or index; without it action 0, with a "
+                   "warning); --object is then optional (the object you expect). "
+                   "docs/objects.md")
     p.add_argument("--object", required=False, help="the object in the hand (YCB id or alias)")
     p.add_argument("--method", default=None,
                    help=f"features: {', '.join(FAMILIES)} or a '+' combination such as "
