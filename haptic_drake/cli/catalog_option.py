@@ -31,3 +31,12 @@ def add_catalog_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--catalog FILE`` to a verb's parser."""
     parser.add_argument("--catalog", metavar="FILE", action=_UseCatalog, default=None,
                         help=CATALOG_HELP)
+
+
+def read_catalog_option(args: argparse.Namespace) -> None:
+    """Read the ``--catalog`` file now, so that a missing or bad one is refused (one line)
+    even when the verb names only built-in objects, which never read it."""
+    if getattr(args, "catalog", None) is not None:
+        from haptic_drake.catalog import user_catalog
+
+        user_catalog()

@@ -98,7 +98,9 @@ def run_grasp(args: argparse.Namespace) -> int:
     from haptic_drake.config import GraspConfig, load_config
     from haptic_drake.contact_types import GraspPose
     from haptic_drake.sim.grasp import GraspRunner, validate_yaw
+    from haptic_drake.cli.catalog_option import read_catalog_option
 
+    read_catalog_option(args)  # a missing --catalog file is refused, as by the other verbs
     info = resolve_object(args.object)
     if args.render is not None:
         check_render_path(args.render)
