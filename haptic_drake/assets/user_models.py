@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -32,11 +34,11 @@ from haptic_drake.assets.sdf_format import (
 )
 from haptic_drake.assets.ycb import materials as m
 from haptic_drake.catalog import ObjectInfo
-from haptic_drake.errors import OutputPathError
-from haptic_drake.fileio import atomic_write_text
-from haptic_drake.object_catalog import UNITS, CatalogObject, MeshFileError, check_inertia
+from haptic_drake.assets.model_cache import cache_write_error, model_folder, up_to_date
+from haptic_drake.fileio import DISK_FULL_ERRNOS, atomic_write_text
+from haptic_drake.object_catalog import UNITS, CatalogError, CatalogObject, MeshFileError, check_inertia
 
-GENERATOR_VERSION = 3
+GENERATOR_VERSION = 4
 """Bumped when what this module writes changes, so that caches are rebuilt."""
 
 MAX_SIZE = 2.0
@@ -48,7 +50,15 @@ DENSE_FACES = 4000
 DEFAULT_CONTACT_RESOLUTION = 0.004
 """Vertex spacing (m) of a dense mesh's collision mesh: about the built-in rigid objects'
 hydroelastic resolution hints (3-6 mm); on a 33 mm radius it stands off the surface by
-at most r (1 - cos(s / 2r)), 0.06 mm."""
+at most r (1 - cos(s / 2r)), 0.06 mm. At a box's corners it cuts more (1.5 mm on a
+scanned box): the spacing is refined until :data:`SURFACE_TOLERANCE` holds."""
+SURFACE_TOLERANCE = 0.001
+"""How far (m) the simplified collision surface may stray from the mesh's, either way
+(:func:`haptic_drake.assets.mesh_distance.surface_deviation`): the project's bound for a
+contact off a rigid object's surface (tests/support/surface.py, 1 mm)."""
+FINEST_RESOLUTION = 0.0005
+"""Below this spacing (m) the mesh is not simplified (its collision is the mesh itself)."""
+FORMATS = {".stl": "STL", ".obj": "OBJ", ".ply": "PLY", ".gltf": "glTF", ".glb": "glTF binary (GLB)"}
 
 
 def cluster_vertices(mesh: trimesh.Trimesh, spacing: float) -> trimesh.Trimesh:
@@ -84,7 +94,11 @@ def load_mesh(path: Path, units: str) -> tuple[trimesh.Trimesh, list[str]]:
     try:
         mesh = trimesh.load(str(path), force="mesh", process=False)
     except Exception as err:  # trimesh raises many kinds for a bad file
-        raise MeshFileError(f"mesh file {path}: cannot be read: {' '.join(str(err).split())}") from None
+        detail = ' '.join(str(err).split())
+        # An import or a missing key is trimesh's own trouble with the bytes, not news to the user.
+        why = "" if isinstance(err, (ImportError, KeyError)) or not detail else f" ({detail})"
+        kind = FORMATS.get(path.suffix.lower(), path.suffix)
+        raise MeshFileError(f"mesh file {path}: not a readable {kind} file{why}") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise MeshFileError(f"mesh file {path}: no triangles in it")
     if not np.all(np.isfinite(mesh.vertices)):
@@ -105,10 +119,7 @@ def load_mesh(path: Path, units: str) -> tuple[trimesh.Trimesh, list[str]]:
         raise MeshFileError(f"mesh file {path}: fewer than 4 usable triangles")
     extent = float(np.max(mesh.extents))
     if extent > MAX_SIZE or extent < MIN_SIZE:
-        raise MeshFileError(
-            f"mesh file {path}: {extent:.4g} m across with units: {units}; "
-            f"set units to {'mm' if units == 'm' and extent > MAX_SIZE else 'm'} "
-            "(the mesh file's own length unit)")
+        raise MeshFileError(implausible_size(path, extent, units))
     if mesh.is_watertight and not mesh.is_winding_consistent:
         trimesh.repair.fix_winding(mesh)
         repairs.append("made the triangle winding consistent")
@@ -116,6 +127,24 @@ def load_mesh(path: Path, units: str) -> tuple[trimesh.Trimesh, list[str]]:
         mesh.invert()
         repairs.append("turned the triangles outward")
     return mesh, repairs
+
+
+def implausible_size(path: Path, extent: float, units: str) -> str:
+    """Why a mesh's size is not a hand-held object's: its size in metres, and the unit
+    that would make it one (or that none does)."""
+    raw = extent / UNITS[units]
+    fits = [u for u in UNITS if u != units and MIN_SIZE <= raw * UNITS[u] <= MAX_SIZE]
+    what = "more" if extent > MAX_SIZE else "less"
+    bound = f"{MAX_SIZE:g} m" if extent > MAX_SIZE else f"{1000 * MIN_SIZE:g} mm"
+    text = (f"mesh file {path}: {extent:.4g} m across with units: {units} ({raw:.4g} in the "
+            f"file's numbers), {what} than a hand-held object's {bound}; ")
+    if fits:
+        size = raw * UNITS[fits[0]]
+        shown = f"{size:.4g} m" if size >= 1 else f"{1000 * size:.4g} mm"
+        return text + (f"with units: {fits[0]} it is {shown} across: set units to {fits[0]} if "
+                       "that is the mesh file's own length unit")
+    return text + ("no unit (" + ", ".join(UNITS) + ") makes it 5 mm to 2 m across: scale the "
+                   "mesh file to the object's size")
 
 
 def stand(mesh: trimesh.Trimesh, rpy_deg: list[float] | None) -> tuple[trimesh.Trimesh, list[float]]:
@@ -238,29 +267,40 @@ def _inputs_key(entry: CatalogObject, source: Path) -> str:
     return h.hexdigest()
 
 
-def _write(path: Path, text: str) -> None:
+def _write(path: Path, text: str, shown: Path) -> None:
+    """Write ``path`` (in a model's temporary folder); ``shown`` is where it goes."""
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(path, text)
     except OSError as err:
-        raise OutputPathError(
-            f"cannot write the generated model {path}: {err.strerror or err}; set "
-            "HAPTIC_DRAKE_CACHE to a folder you can write") from None
+        if err.errno in DISK_FULL_ERRNOS:
+            raise  # one line naming the file and the free space (cli.reporting)
+        raise cache_write_error(shown, err) from None
 
 
-def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> dict[str, Any]:
-    """Generate (or find up to date in ``cache``) the model of a mesh entry; returns its
-    facts (``size``, ``sdf``, ``inertia_source``, ``repairs``, ...)."""
-    source = (catalog_path.parent / entry.mesh).resolve()
-    folder = cache / entry.id
-    facts_file = folder / f"{entry.id}.json"
-    key = _inputs_key(entry, source)
-    try:
-        facts = json.loads(facts_file.read_text(encoding="utf-8"))
-        if facts.get("inputs") == key and all((folder / f).is_file() for f in facts["files"]):
-            return facts
-    except (OSError, ValueError, KeyError, TypeError):
-        pass
+def simplified_collision(mesh: trimesh.Trimesh, spacing: float, refine: bool,
+                         source: Path) -> tuple[trimesh.Trimesh | None, float, float]:
+    """The collision mesh clustered at ``spacing``; with ``refine`` (the default spacing)
+    the spacing is halved until the surface is within :data:`SURFACE_TOLERANCE` of the
+    mesh's (below :data:`FINEST_RESOLUTION`: not simplified, None). Returns it, the
+    spacing used and how far its surface strays from the mesh's (m)."""
+    from haptic_drake.assets.mesh_distance import surface_deviation
+
+    while True:
+        collision = cluster_vertices(mesh, spacing)
+        if len(collision.faces) < 4 and not refine:
+            raise MeshFileError(f"mesh file {source}: contact_resolution {spacing:g} m leaves "
+                                "no surface; give a smaller one")
+        deviation = surface_deviation(collision, mesh) if len(collision.faces) >= 4 else np.inf
+        if deviation <= SURFACE_TOLERANCE or not refine:
+            return collision, spacing, deviation
+        spacing /= 2
+        if spacing < FINEST_RESOLUTION:
+            return None, 0.0, 0.0
+
+
+def _build_into(stage: Path, folder: Path, entry: CatalogObject, catalog_path: Path,
+                source: Path, key: str) -> dict[str, Any]:
+    """Generate a mesh entry's model files into ``stage`` (to become ``folder``)."""
     mesh, repairs = load_mesh(source, entry.units)
     mesh, offset = stand(mesh, entry.stance_rpy_deg)
     inertial, inertia_source, volume = inertial_of(mesh, entry)
@@ -272,47 +312,115 @@ def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> d
     spacing = entry.contact_resolution
     if spacing is None:
         spacing = DEFAULT_CONTACT_RESOLUTION if len(mesh.faces) > DENSE_FACES else 0.0
-    collision_name, collision_faces = None, len(mesh.faces)
+    collision_name, collision_faces, deviation = None, len(mesh.faces), 0.0
     if spacing > 0:
-        collision = cluster_vertices(mesh, spacing)
-        if len(collision.faces) < 4:
-            raise MeshFileError(f"mesh file {source}: contact_resolution {spacing:g} m leaves "
-                                "no surface; give a smaller one")
+        collision, spacing, deviation = simplified_collision(
+            mesh, spacing, entry.contact_resolution is None, source)
+    if spacing > 0:
         collision_name, collision_faces = f"{entry.id}_collision.obj", len(collision.faces)
-        _write(folder / collision_name, obj_text(collision, entry.id + " (collision)", source.name))
+        _write(stage / collision_name, obj_text(collision, entry.id + " (collision)", source.name),
+               folder / collision_name)
     note = (f"from {source.name} ({entry.units}), {entry.contact}"
             + (" (collision: the mesh's convex hull)" if contact.compliant else "")
             + (f"; collision mesh simplified to {1000 * spacing:g} mm ({collision_faces} "
-               "triangles)" if collision_name else "")
+               f"triangles, within {1000 * deviation:.2f} mm of the mesh)" if collision_name else "")
             + f"; inertia: {inertia_source}.")
-    _write(folder / obj_name, obj_text(mesh, entry.id, source.name))
-    _write(folder / sdf_name, sdf_text(entry.id, obj_name, inertial, contact, note, collision_name))
+    _write(stage / obj_name, obj_text(mesh, entry.id, source.name), folder / obj_name)
+    _write(stage / sdf_name, sdf_text(entry.id, obj_name, inertial, contact, note, collision_name),
+           folder / sdf_name)
     files = [sdf_name, obj_name] + ([collision_name] if collision_name else [])
-    stale = folder / f"{entry.id}_collision.obj"
-    if collision_name is None and stale.exists():
-        stale.unlink()  # an earlier build's: no longer part of the model (nor of its hash)
     facts = {
         "base_radius_m": base_radius(mesh), "collision_faces": collision_faces, "contact_resolution_m": spacing,
+        "collision_deviation_m": deviation,
         "inputs": key, "files": files, "sdf": sdf_name, "size": size,
         "source": str(source), "watertight": bool(mesh.is_watertight),
         "inertia_source": inertia_source, "volume_m3": volume,
         "offset_m": offset, "repairs": repairs, "faces": len(mesh.faces),
     }
-    _write(facts_file, json.dumps(facts, indent=1, sort_keys=True) + "\n")
+    _write(stage / f"{entry.id}.json", json.dumps(facts, indent=1, sort_keys=True) + "\n",
+           folder / f"{entry.id}.json")
     return facts
+
+
+@contextmanager
+def staged_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> Iterator[dict[str, Any]]:
+    """Build a mesh entry's model into a temporary folder beside its own and yield its
+    facts; the folder is renamed into place only when the block ends without an error.
+    Ctrl-C, a refused input or a full disk leave nothing; a ``kill -9`` leaves a hidden
+    ``.ID.partial-PID`` folder that the next build removes. A model already up to date in
+    ``cache`` is yielded as it is."""
+    source = (catalog_path.parent / entry.mesh).resolve()
+    folder = cache / entry.id
+    key = _inputs_key(entry, source)
+    facts = up_to_date(folder, entry.id, key)
+    if facts is not None:
+        yield facts
+        return
+    with model_folder(folder) as stage:
+        yield _build_into(stage, folder, entry, catalog_path, source, key)
+
+
+def build_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> dict[str, Any]:
+    """Generate (or find up to date in ``cache``) the model of a mesh entry; returns its
+    facts (``size``, ``sdf``, ``inertia_source``, ``repairs``, ...)."""
+    try:
+        with staged_mesh_model(entry, catalog_path, cache) as facts:
+            pass
+    except OSError as err:  # the swap: another process built the same model meanwhile?
+        source = (catalog_path.parent / entry.mesh).resolve()
+        done = up_to_date(cache / entry.id, entry.id, _inputs_key(entry, source))
+        if err.errno in DISK_FULL_ERRNOS or done is None:
+            raise
+        return done
+    return facts
+
+
+def check_model_file(model: Path, body: str, where: str) -> None:
+    """A model taken as it is must load in Drake and have the object's body: one line
+    naming the file if not (never a traceback in the middle of a run)."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(0.0)
+    try:
+        instances = Parser(plant).AddModels(str(model))
+    except RuntimeError as err:
+        raise CatalogError(f"{where}: model file {model}: Drake cannot load it: "
+                           f"{' '.join(str(err).split())[:300]}") from None
+    if not any(plant.HasBodyNamed(body, i) for i in instances):
+        raise CatalogError(f"{where}: model file {model} has no body named {body!r} (set body)")
+
+
+def _mesh_info(entry: CatalogObject, cache: Path, facts: dict[str, Any]) -> ObjectInfo:
+    return ObjectInfo(entry.id, entry.alias or entry.id, float(entry.mass), tuple(facts["size"]),
+                      model_file=str(cache / entry.id / facts["sdf"]),
+                      base_radius=float(facts["base_radius_m"]))
+
+
+def _model_info(entry: CatalogObject, catalog_path: Path) -> ObjectInfo:
+    model = (catalog_path.parent / entry.model).resolve()
+    check_model_file(model, entry.body or entry.id, f"catalogue file {catalog_path}: object {entry.id}")
+    return ObjectInfo(entry.id, entry.alias or entry.id, float(entry.mass),
+                      tuple(float(s) for s in entry.size), model_file=str(model),
+                      body_name=entry.body or None)
+
+
+@contextmanager
+def staged_object(entry: CatalogObject, catalog_path: Path, cache: Path) -> Iterator[ObjectInfo]:
+    """:func:`build_object`, a mesh's model moved into place only when the block ends
+    without an error (``objects add`` writes the catalogue inside it)."""
+    if entry.model:
+        yield _model_info(entry, catalog_path)
+        return
+    with staged_mesh_model(entry, catalog_path, cache) as facts:
+        yield _mesh_info(entry, cache, facts)
 
 
 def build_object(entry: CatalogObject, catalog_path: Path, cache: Path) -> ObjectInfo:
     """The :class:`ObjectInfo` of a catalogue entry, its model built if it is a mesh."""
-    alias = entry.alias or entry.id
     if entry.model:
-        model = (catalog_path.parent / entry.model).resolve()
-        return ObjectInfo(entry.id, alias, float(entry.mass), tuple(float(s) for s in entry.size),
-                          model_file=str(model), body_name=entry.body or None)
-    facts = build_mesh_model(entry, catalog_path, cache)
-    return ObjectInfo(entry.id, alias, float(entry.mass), tuple(facts["size"]),
-                      model_file=str(cache / entry.id / facts["sdf"]),
-                      base_radius=float(facts["base_radius_m"]))
+        return _model_info(entry, catalog_path)
+    return _mesh_info(entry, cache, build_mesh_model(entry, catalog_path, cache))
 
 
 def mesh_facts(info: ObjectInfo) -> dict[str, Any] | None:

@@ -213,7 +213,7 @@ def _relative(path: Path, catalog: Path) -> str:
 
 
 def run_objects_add(args: argparse.Namespace) -> int:
-    from haptic_drake.assets.user_models import build_object, mesh_facts
+    from haptic_drake.assets.user_models import mesh_facts, staged_object
     from haptic_drake.object_catalog import (
         CatalogError,
         CatalogObject,
@@ -246,14 +246,20 @@ def run_objects_add(args: argparse.Namespace) -> int:
         entry.model = _relative(source, path)
     catalog.objects.append(entry)
     check_catalog(catalog, path)  # every rule, before anything is built or written
-    info = build_object(entry, path.resolve(), cache_dir(path))
-    write_catalog(path, catalog)
+    # The model is built aside and moved into place once the catalogue is written: a
+    # refused input, Ctrl-C or a full disk leaves neither.
+    with staged_object(entry, path.resolve(), cache_dir(path)) as info:
+        write_catalog(path, catalog)
     size = " x ".join(f"{1000 * s:.1f}" for s in info.size)
     print(f"added {info.ycb_id} to {path}: {size} mm, {info.mass:g} kg")
     facts = mesh_facts(info)
     if facts is not None:
         print(f"  model: {info.model_file}")
         print(f"  inertia: {facts['inertia_source']}; {facts['faces']} triangles")
+        if facts.get("contact_resolution_m"):
+            print(f"  collision: simplified to {1000 * facts['contact_resolution_m']:g} mm "
+                  f"({facts['collision_faces']} triangles), within "
+                  f"{1000 * facts['collision_deviation_m']:.2f} mm of the mesh")
         for repair in facts["repairs"]:
             print(f"  repaired: {repair}")
     print(f"next: haptic-drake objects check {path}")
