@@ -133,7 +133,8 @@ def test_the_model_is_rebuilt_when_the_entry_changes(tmp_path):
 
 
 @pytest.mark.parametrize("change, message", [
-    ({"units": "m"}, r"can\.stl: .* m across with units: m; set units to mm"),
+    ({"units": "m"}, r"can\.stl: 90\.2\d m across with units: m .*; with units: mm it is 90\.2\d mm "
+                     "across: set units to mm if that is the mesh file's own length unit"),
     ({"mass": 0.0}, "object 901_scan_can: mass must be > 0"),
     ({"contact": "compliant"}, "compliant object needs hydroelastic_modulus"),
     ({"contact": "jelly"}, "contact must be rigid or compliant"),
