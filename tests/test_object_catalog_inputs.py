@@ -276,19 +276,34 @@ def test_the_distance_to_a_surface_is_exact_on_a_box():
     np.testing.assert_allclose(distance_to_surface(points, box), analytic, atol=1e-12)
 
 
+def test_the_distance_to_a_surface_with_a_few_large_triangles_is_the_brute_force_one():
+    from haptic_drake.assets.mesh_distance import closest_on_triangles, distance_to_surface
+
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.03)  # 1280 small triangles
+    cap = trimesh.Trimesh([[-0.2, -0.2, -0.05], [0.2, -0.2, -0.05], [0.0, 0.3, -0.05]], [[0, 1, 2]])
+    mesh = trimesh.util.concatenate([ball, cap])
+    points = np.random.default_rng(2).uniform(-0.1, 0.1, (300, 3))
+    tri = mesh.triangles
+    p = np.repeat(points, len(tri), axis=0)
+    t = np.tile(tri, (len(points), 1, 1))
+    brute = np.linalg.norm(p - closest_on_triangles(p, t[:, 0], t[:, 1], t[:, 2]), axis=1)
+    np.testing.assert_allclose(distance_to_surface(points, mesh), brute.reshape(len(points), -1).min(axis=1),
+                               atol=1e-12)
+
+
 @pytest.mark.slow
 def test_a_scanned_boxs_collision_mesh_stays_within_1_mm_of_its_surface(tmp_path, capsys):
     """4 mm clustering cuts the box's corners by 1.5 mm; the spacing is refined to 2 mm."""
     box = _dense_box(tmp_path / "meshes" / "box.obj")
     assert _add(tmp_path / "c.yaml", "--mesh", str(box), "--id", "box", "--mass", "0.3") == 0
-    assert "collision: simplified to 2 mm" in capsys.readouterr().out
     collision = trimesh.load(str(tmp_path / "c_models" / "box" / "box_collision.obj"), force="mesh")
     assert len(collision.faces) < 12288
     # Distances from the collision surface (where the fingers touch) to the box, exactly.
     points, _ = trimesh.sample.sample_surface(collision, 50000, seed=0)
     centred = points - [0.0, 0.0, 0.03]  # the model frame: footprint centre, bottom at z = 0
     depth = np.min(np.array([0.08, 0.105, 0.03]) - np.abs(centred), axis=1)
-    assert np.abs(depth).max() < 1e-3
+    assert np.abs(depth).max() < 1e-3  # clustered at 4 mm: 1.73 mm (measured on the base)
+    assert "collision: simplified to 2 mm" in capsys.readouterr().out
 
 
 @pytest.mark.slow

@@ -60,12 +60,23 @@ def distance_to_surface(points: np.ndarray, mesh: trimesh.Trimesh) -> np.ndarray
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     tri = mesh.triangles
     centroids = tri.mean(axis=1)
-    reach = float(np.max(np.linalg.norm(tri - centroids[:, None], axis=2)))  # centroid to corner
-    tree = cKDTree(centroids)
-    out = np.empty(len(points))
+    reach = np.linalg.norm(tri - centroids[:, None], axis=2).max(axis=1)  # centroid to corner
+    # The few large triangles (a scan's capped hole) are measured against every point, the
+    # rest through a k-d tree of their centroids, whose search radius then stays small.
+    limit = 2.0 * float(np.percentile(reach, 99))
+    small, large = np.flatnonzero(reach <= limit), np.flatnonzero(reach > limit)
+    out = np.full(len(points), np.inf)
     step = 4096
-    for start in range(0, len(points), step):
-        out[start:start + step] = _distances(points[start:start + step], tri, tree, reach)
+    if len(small):
+        tree, r = cKDTree(centroids[small]), float(reach[small].max())
+        for start in range(0, len(points), step):
+            out[start:start + step] = _distances(points[start:start + step], tri[small], tree, r)
+    step = max(1, CHUNK // max(1, len(large)))
+    for start in range(0, len(points) if len(large) else 0, step):
+        p = points[start:start + step]
+        rows, cols = np.repeat(np.arange(len(p)), len(large)), np.tile(large, len(p))
+        d = _pair_distances(p, tri, rows, cols).reshape(len(p), len(large)).min(axis=1)
+        out[start:start + step] = np.minimum(out[start:start + step], d)
     return out
 
 
