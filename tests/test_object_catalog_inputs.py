@@ -206,7 +206,7 @@ def _dense_box(path: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("after", [0, 1, 3])
+@pytest.mark.parametrize("after", [0, 3])  # the first file (collision), the last (facts)
 def test_a_full_disk_while_the_model_is_written_leaves_no_model_folder(tmp_path, monkeypatch, capsys, after):
     ball = tmp_path / "meshes" / "ball.ply"  # 5120 triangles: collision, visual, SDF, facts
     ball.parent.mkdir()

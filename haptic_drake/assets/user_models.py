@@ -381,13 +381,19 @@ def check_model_file(model: Path, body: str, where: str) -> None:
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
 
+    from haptic_drake.assets import locate
+
     plant = MultibodyPlant(0.0)
+    parser = Parser(plant)
+    locate.add_package(parser.package_map())  # as the scene loads it
     try:
-        instances = Parser(plant).AddModels(str(model))
+        instances = parser.AddModels(url=model.as_uri())
     except RuntimeError as err:
         raise CatalogError(f"{where}: model file {model}: Drake cannot load it: "
                            f"{' '.join(str(err).split())[:300]}") from None
-    if not any(plant.HasBodyNamed(body, i) for i in instances):
+    if len(instances) != 1:
+        raise CatalogError(f"{where}: model file {model} has {len(instances)} models; give one")
+    if not plant.HasBodyNamed(body, instances[0]):
         raise CatalogError(f"{where}: model file {model} has no body named {body!r} (set body)")
 
 
