@@ -236,6 +236,7 @@ def test_a_leftover_of_a_killed_build_is_removed_by_the_next_build(tmp_path):
     dead = 2**22 + 12345  # above Linux's default pid_max (2^22): no such process
     (cache / f".b.partial-{dead}").mkdir(parents=True)
     (cache / f".b.partial-{dead}" / "b_collision.obj").write_text("v 0 0 0\n")
+    (cache / f".other.partial-{dead}").mkdir()  # another id's: removed too
     (cache / f".b.partial-{os.getppid()}").mkdir()  # a live process's build: kept
     with model_folder(cache / "b") as stage:
         (stage / "b.sdf").write_text("x")

@@ -4,7 +4,7 @@ A model is built into ``.ID.partial-PID`` beside its folder and renamed into pla
 every file is written (:func:`haptic_drake.fileio.folder_written_whole`), so that an
 interrupted build, a refused input or a full disk never leaves half a model (a
 ``<id>_collision.obj`` and no SDF); what a ``kill -9`` leaves is removed by the next
-build of that model.
+build in that cache.
 """
 
 from __future__ import annotations
@@ -37,11 +37,11 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _clear_leftovers(folder: Path) -> None:
-    """Delete what a killed build of this model left beside it (``.ID.partial-PID``, and
-    ``.ID.old-PID`` of a kill during the swap), when that process is gone."""
+def _clear_leftovers(cache: Path) -> None:
+    """Delete what killed builds left in a catalogue's cache folder (``.ID.partial-PID``,
+    and ``.ID.old-PID`` of a kill during the swap), when their process is gone."""
     for tag in (PARTIAL, OLD):
-        for left in folder.parent.glob(f".{folder.name}{tag}*"):
+        for left in cache.glob(f".*{tag}*"):
             pid = left.name.rsplit("-", 1)[-1]
             if pid.isdigit() and not _alive(int(pid)):
                 shutil.rmtree(left, ignore_errors=True)
@@ -56,7 +56,7 @@ def model_folder(folder: Path) -> Iterator[Path]:
     try:
         try:
             folder.parent.mkdir(parents=True, exist_ok=True)
-            _clear_leftovers(folder)
+            _clear_leftovers(folder.parent)
             stage = stack.enter_context(folder_written_whole(folder))
         except OSError as err:
             if err.errno in DISK_FULL_ERRNOS:

@@ -347,7 +347,7 @@ def staged_mesh_model(entry: CatalogObject, catalog_path: Path, cache: Path) -> 
     """Build a mesh entry's model into a temporary folder beside its own and yield its
     facts; the folder is renamed into place only when the block ends without an error.
     Ctrl-C, a refused input or a full disk leave nothing; a ``kill -9`` leaves a hidden
-    ``.ID.partial-PID`` folder that the next build removes. A model already up to date in
+    ``.ID.partial-PID`` folder that the next build in the cache removes. A model up to date in
     ``cache`` is yielded as it is."""
     source = (catalog_path.parent / entry.mesh).resolve()
     folder = cache / entry.id
