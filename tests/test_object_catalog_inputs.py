@@ -323,8 +323,8 @@ def test_ctrl_c_or_kill_during_add_leaves_no_model_and_no_entry(tmp_path, sig):
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     cache = tmp_path / "c_models"
     deadline = time.monotonic() + 60
-    while not cache.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)  # the build has started
+    while not (cache.exists() and any(cache.iterdir())) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)  # the build has started writing
     assert proc.poll() is None, "the add ended before it could be interrupted"
     proc.send_signal(getattr(signal, sig))
     _, err = proc.communicate(timeout=60)
