@@ -145,7 +145,8 @@ def _physics_trial(*args, **kwargs):
         correct=True, grasps=1, poses_deg=[10.0], beliefs=[[0.99, 0.01]],
         object_poses=[[0.0] * 6], wall_times_s=[0.1])
     runner = SimpleNamespace(last_read_positions=np.zeros(3), last_read_contacts=None,
-                             parts=SimpleNamespace(config=None))
+                             parts=SimpleNamespace(config=None,
+                                                   scene=SimpleNamespace(wrist_base=None)))
     setup = SimpleNamespace(
         runner=runner, threshold=0.9, strategy="passive", train_paths=[],
         config=SimpleNamespace(features=SimpleNamespace(method="PN"),
