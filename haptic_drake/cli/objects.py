@@ -145,7 +145,10 @@ was written but misses a finger at some yaw; 2 bad input.
 """
 
 
-def _floats(text: str | None, flag: str) -> list[float] | None:
+def _floats(text: str | None, flag: str, low: float, high: float,
+            low_open: bool = False) -> list[float] | None:
+    """A comma list of numbers in ``[low, high]`` (``(low, high)`` with ``low_open``):
+    a value outside is refused, never clamped or skipped without a word."""
     if text is None:
         return None
     try:
@@ -154,6 +157,10 @@ def _floats(text: str | None, flag: str) -> list[float] | None:
         raise UsageError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
     if not values:
         raise UsageError(f"{flag}: give at least one value")
+    for v in values:
+        if not (math.isfinite(v) and (v > low if low_open else v >= low) and v <= high):
+            bounds = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+            raise UsageError(f"{flag}: each value must be a number in {bounds}, got {v:g}")
     return values
 
 
@@ -174,14 +181,17 @@ def _selected(args: argparse.Namespace) -> list[Any]:
 
 
 def run_objects_tune(args: argparse.Namespace) -> int:
+    from haptic_drake.config import FINGER_REACH, PALM_RADIUS
     from haptic_drake.object_catalog import read_catalog, write_catalog
     from haptic_drake.sim.tuning import ABOVE_TOP, PALM_OFFSETS, SPREADS, candidates, tune_approach
 
     if args.yaws < 1:
         raise UsageError(f"--yaws must be >= 1, got {args.yaws}")
-    above = _floats(args.above, "--above") or list(ABOVE_TOP)
-    spreads = _floats(args.spreads, "--spreads") or list(SPREADS)
-    offsets = _floats(args.palm_offsets, "--palm-offsets") or list(PALM_OFFSETS)
+    # Above the top and within the finger reach (else the fingers close above it).
+    above = _floats(args.above, "--above", 0.0, FINGER_REACH, low_open=True) or list(ABOVE_TOP)
+    spreads = _floats(args.spreads, "--spreads", 0.0, 180.0) or list(SPREADS)
+    # Within the palm's radius: further, the object's axis is off the palm.
+    offsets = _floats(args.palm_offsets, "--palm-offsets", -PALM_RADIUS, PALM_RADIUS) or list(PALM_OFFSETS)
     yaws = [360.0 * k / args.yaws for k in range(args.yaws)]
     results = {}
     for info in _selected(args):

@@ -135,3 +135,19 @@ def test_check_finds_an_object_that_does_not_stand(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "tip_cone (tip_cone): 60.0 x 60.0 x 70.0 mm, 0.1 kg: FAILED" in out
     assert "it does not stand: tipped 3 deg" in out
+
+
+@pytest.mark.parametrize("flag, value, shown", [
+    ("--above", "nan", "nan"), ("--above", "0.045,-0.1", "-0.1"), ("--above", "0", "0"),
+    ("--spreads", "inf", "inf"), ("--palm-offsets", "0.5", "0.5")])
+def test_tune_refuses_a_candidate_out_of_range_instead_of_raising_it(tmp_path, capsys, flag,
+                                                                    value, shown):
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, _brick(tmp_path)) == 0
+    text = cat.read_text()
+    capsys.readouterr()
+    assert main(["objects", "tune", str(cat), "--yaws", "1", flag, value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"haptic-drake: error: {flag}: each value")
+    assert f"got {shown}\n" in err
+    assert cat.read_text() == text
