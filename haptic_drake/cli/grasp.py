@@ -93,6 +93,17 @@ def start_meshcat() -> Any:
     return meshcat
 
 
+def approach_config(config: Any, action: str | None) -> Any:
+    """``config`` grasping each object by its own approach (``--approach per-object``:
+    its catalogue entry's, or a built-in's tuned one), which is one action."""
+    from haptic_drake.data.sweep import with_approach
+
+    if action is not None:
+        raise UsageError("--action names one of the policy's actions; --approach per-object "
+                         "grasps with the object's own approach (one action): drop --action")
+    return with_approach(config, "per-object")
+
+
 def run_grasp(args: argparse.Namespace) -> int:
     from haptic_drake.catalog import resolve_object
     from haptic_drake.config import GraspConfig, load_config
@@ -107,9 +118,11 @@ def run_grasp(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise UsageError(f"--yaw-deg: {e}") from None
     config = load_config(GraspConfig, path=args.config) if args.config is not None else None
+    if args.approach == "per-object":  # the object's own (objects tune's), a labelled opt-in
+        config = approach_config(config or GraspConfig(), args.action)
     meshcat = start_meshcat() if args.meshcat else None
     action = 0
-    if args.action is not None:
+    if args.action is not None and args.approach != "per-object":
         action = (config or GraspConfig()).scene.action_index(args.action)
     runner = GraspRunner(info.ycb_id, config, meshcat)
     outcome = runner.run(GraspPose(yaw_deg=yaw, action_index=action))
@@ -175,6 +188,11 @@ def add_grasp_parser(subparsers: Any) -> argparse.ArgumentParser:
     grasp.add_argument("--action", default=None, metavar="NAME",
                        help="grasp with this action of the config's set (scene.actions; the "
                        "default set: spread0, spread30, tripod); default: the first")
+    grasp.add_argument("--approach", choices=("policy", "per-object"), default="policy",
+                       help="policy (default): the measured approach, the same for every "
+                       "object; per-object: the object's own (its catalogue entry's, as "
+                       "objects tune wrote it; a built-in's tuned one), as collect "
+                       "--approach per-object grasps it")
     grasp.add_argument("--render", type=Path, default=None, metavar="FILE.png",
                        help="also write a picture of the hand and object at the read, with "
                        "the contacts and normals drawn (offscreen VTK, no display needed)")

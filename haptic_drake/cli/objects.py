@@ -52,6 +52,10 @@ MAX_SETTLE_MOVE = 0.005
 MAX_SETTLE_TILT_DEG = 1.5
 
 
+APPROACHES = ("policy", "per-object")
+"""``--approach`` of ``objects check`` (as ``collect``'s: haptic_drake.data.sweep.APPROACH_CHOICES)."""
+
+
 def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``objects add``, ``objects check`` and ``objects tune``."""
     p = subparsers.add_parser(
@@ -109,6 +113,11 @@ def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
                        help="lowest passing three-finger rate (default 0.75)")
     check.add_argument("--record", action="store_true",
                        help="write each object's measured three-finger rate into the catalogue")
+    check.add_argument("--approach", choices=APPROACHES, default="policy",
+                       help="policy (default): the measured approach that collect and identify "
+                       "use for every object; per-object: the object's own approach, its "
+                       "entry's (objects tune writes it), as collect --approach per-object "
+                       "grasps it (database studies only: the hand must not know the object)")
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.set_defaults(func=run_objects_check)
     tune = verbs.add_parser(
@@ -213,7 +222,9 @@ def run_objects_tune(args: argparse.Namespace) -> int:
                 entry.approach = results[entry.id].approach
                 entry.three_finger_rate = results[entry.id].rate
         write_catalog(args.catalog, catalog)
-        print(f"wrote the approaches into {args.catalog}")
+        print(f"wrote the approaches into {args.catalog}; they are each object's own: grasp, "
+              "check and collect use them with --approach per-object (the default, policy, "
+              "does not know the object)")
     return 0 if all(r.rate == 1.0 for r in results.values()) else 1
 
 
@@ -335,13 +346,17 @@ def settle(object_id: str) -> dict[str, Any]:
     return {"moved_mm": 1000 * moved, "tilt_deg": tilt, "ok": ok, "problem": problem}
 
 
-def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
-    """Grasp at ``yaws`` hand yaws evenly over 360 deg with the object's approach."""
+def three_finger_rate(object_id: str, yaws: int, approach: str = "policy") -> dict[str, Any]:
+    """Grasp at ``yaws`` hand yaws evenly over 360 deg with the measured policy's first
+    action (``approach="policy"``, what collect and identify do by default), or with the
+    object's own approach (``"per-object"``: its entry's, as ``objects tune`` wrote it,
+    what ``collect --approach per-object`` grasps with)."""
     from haptic_drake.config import GraspConfig
     from haptic_drake.contact_types import GraspPose
+    from haptic_drake.data.sweep import with_approach
     from haptic_drake.sim.grasp import GraspRunner
 
-    config = GraspConfig()
+    config = with_approach(GraspConfig(), approach)
     runner = GraspRunner(object_id, config)
     missing = []
     for k in range(yaws):
@@ -350,7 +365,7 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
         if outcome.status != "ok":
             missing.append(yaw)
     rate = (yaws - len(missing)) / yaws
-    approach = runner.parts.scene.approach
+    approach_kind, approach = approach, runner.parts.scene.approach
     height = approach.height
     if runner.parts.scene.measured:  # the policy's first action over the measured top
         from haptic_drake.sim.scene import object_pose
@@ -358,8 +373,16 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
         top = runner.parts.top_sensor.top_at(object_pose())
         height = config.scene.policy.palm_height(config.scene.actions[0], top)
     return {"rate": rate, "yaws": yaws, "yaws_missing_a_finger": missing,
-            "approach": {"direction": approach.direction, "height": height,
+            "approach": {"kind": approach_kind, "direction": approach.direction, "height": height,
                          "spread_deg": approach.spread_deg, "palm_offset": approach.palm_offset}}
+
+
+def approach_source(kind: str, entry_has_one: bool) -> str:
+    """Where the approach ``objects check`` grasped with came from, in words."""
+    if kind == "policy":
+        return "the measured policy's first action, the same for every object"
+    return ("the catalogue entry's own" if entry_has_one
+            else "the object's own, derived from its size (its entry has none)")
 
 
 def run_objects_check(args: argparse.Namespace) -> int:
@@ -370,16 +393,20 @@ def run_objects_check(args: argparse.Namespace) -> int:
     if not 0.0 <= args.min_rate <= 1.0:
         raise UsageError(f"--min-rate must be in [0, 1], got {args.min_rate:g}")
     objects = _selected(args)
+    own = {e.id: e.approach is not None for e in read_catalog(args.catalog).objects}
     report, failed = {}, False
     for info in objects:
         result: dict[str, Any] = {"model": check_model(info)}
         result["stands"] = settle(info.ycb_id)
         if args.yaws:
-            grasps = three_finger_rate(info.ycb_id, args.yaws)
+            grasps = three_finger_rate(info.ycb_id, args.yaws, args.approach)
+            grasps["approach"]["source"] = approach_source(args.approach, own[info.ycb_id])
             grasps["ok"] = grasps["rate"] >= args.min_rate
             grasps["problem"] = None if grasps["ok"] else (
                 f"three fingers at only {grasps['rate']:.0%} of {args.yaws} yaws "
-                f"(--min-rate {args.min_rate:g}); set its approach (docs/objects.md)")
+                f"(--min-rate {args.min_rate:g}); "
+                + ("try objects tune, then check --approach per-object (docs/objects.md)"
+                   if args.approach == "policy" else "set its approach (docs/objects.md)"))
             result["grasps"] = grasps
         result["ok"] = all(part["ok"] for part in result.values() if isinstance(part, dict))
         failed |= not result["ok"]
@@ -416,6 +443,7 @@ def _print_check(info: Any, result: dict[str, Any]) -> None:
     if "grasps" in result:
         g = result["grasps"]
         a = g["approach"]
-        print(f"  three fingers at {g['rate']:.0%} of {g['yaws']} yaws (approach {a['direction']}, "
-              f"height {a['height']:g} m, spread {a['spread_deg']:g} deg)"
+        print(f"  three fingers at {g['rate']:.0%} of {g['yaws']} yaws (approach {a['kind']}: "
+              f"{a['source']}; {a['direction']}, height {a['height']:g} m, spread "
+              f"{a['spread_deg']:g} deg)"
               + (f"; {g['problem']}" if g["problem"] else ""))

@@ -151,3 +151,45 @@ def test_tune_refuses_a_candidate_out_of_range_instead_of_raising_it(tmp_path, c
     assert err.count("\n") == 1 and err.startswith(f"haptic-drake: error: {flag}: each value")
     assert f"got {shown}\n" in err
     assert cat.read_text() == text
+
+
+@pytest.mark.slow
+def test_check_grasp_and_collect_use_the_tuned_approach_when_asked(tmp_path, capsys):
+    import json
+
+    box = tmp_path / "meat.stl"  # the potted meat can's box: spread 0 misses at diagonals
+    trimesh.creation.box(extents=(0.101, 0.051, 0.083)).export(str(box))
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, box, "meat_box", "--mass", "0.37") == 0
+    assert main(["objects", "tune", str(cat), "--yaws", "8", "--spreads", "30",
+                 "--above", "0.045"]) == 0
+    assert "chose height 0.128 m, spread 30 deg (100% of 8 yaws)" in capsys.readouterr().out
+
+    def check(*extra: str) -> dict:
+        main(["objects", "check", str(cat), "--yaws", "8", "--json", *extra])
+        return json.loads(capsys.readouterr().out)["objects"]["meat_box"]["grasps"]
+
+    tuned = check("--approach", "per-object")
+    assert tuned["rate"] == 1.0 and tuned["approach"]["kind"] == "per-object"
+    assert (tuned["approach"]["height"], tuned["approach"]["spread_deg"]) == (0.128, 30.0)
+    assert tuned["approach"]["source"] == "the catalogue entry's own"
+    policy = check()  # the default knows no object: its spread 0 misses at 45, 135, ...
+    assert policy["approach"]["kind"] == "policy" and policy["approach"]["spread_deg"] == 0.0
+    assert policy["yaws_missing_a_finger"] == [45.0, 135.0, 225.0, 315.0]
+
+    def grasp(*extra: str) -> list[bool]:
+        assert main(["grasp", "--catalog", str(cat), "--object", "meat_box", "--yaw-deg", "45",
+                     "--json", *extra]) == 0
+        return [f["valid"] for f in json.loads(capsys.readouterr().out)["fingers"]]
+
+    assert grasp("--approach", "per-object") == [True, True, True]
+    assert grasp() == [False, True, True]
+    assert main(["grasp", "--catalog", str(cat), "--object", "meat_box", "--approach",
+                 "per-object", "--action", "tripod"]) == 2
+    assert "drop --action" in capsys.readouterr().err
+
+    out = tmp_path / "box.npz"
+    assert main(["collect", "--catalog", str(cat), "--objects", "meat_box", "--poses",
+                 "ring:8", "--approach", "per-object", "--out", str(out), "--no-progress"]) == 0
+    db = load(out)
+    assert db.valid.all() and db.actions == ["per-object"]  # the policy misses at 4 of 8
