@@ -36,21 +36,16 @@ it, or $HAPTIC_DRAKE_CACHE).
 _CHECK_EPILOG = """\
 For every object (or those named with --objects): the model builds and loads in Drake;
 mass and inertia are physical (and the inertia's radius of gyration fits the object's
-size); the object stands on the table (started 3 deg tipped, it rights itself within
-1.5 deg and moves under 5 mm in a 0.5 s settle); and grasps at --yaws hand yaws with its
-approach put all three fingers on it (the three-finger rate; below --min-rate fails).
---record writes the rate it measured into the catalogue file.
+size); the object stands on the table (started tipped 3 deg, or half its stability
+margin atan(base / centre of mass height) if that is smaller, it rights itself to within
+half the tip and moves under 5 mm, the hand clear above it; a margin under 1 deg does
+not stand); and grasps at --yaws hand yaws put all three fingers on it (the three-finger
+rate; below --min-rate fails), with the measured policy (--approach policy, the default)
+or the object's own approach (--approach per-object: its entry's, as objects tune wrote
+it). --record writes the rate it measured into the catalogue file.
 
 exit status: 0 every object passed; 1 an object failed a check; 2 bad input.
 """
-
-SETTLE_TIME = 0.5
-"""Simulated seconds the object stands on the table alone (s)."""
-START_TILT_DEG = 3.0
-"""It starts this tipped (about x, resting on its lower edge): standing, it rights itself."""
-MAX_SETTLE_MOVE = 0.005
-MAX_SETTLE_TILT_DEG = 1.5
-
 
 APPROACHES = ("policy", "per-object")
 """``--approach`` of ``objects check`` (as ``collect``'s: haptic_drake.data.sweep.APPROACH_CHOICES)."""
@@ -311,41 +306,6 @@ def check_model(info: Any) -> dict[str, Any]:
             "ok": problem is None, "problem": problem}
 
 
-def settle(object_id: str) -> dict[str, Any]:
-    """Let the object stand on the table alone (hand held still above it) for
-    :data:`SETTLE_TIME`, from :data:`START_TILT_DEG` tipped: how far it moved and how
-    tilted it ends (an object that stands rights itself; one on a point falls over)."""
-    import numpy as np
-    from pydrake.math import RigidTransform, RollPitchYaw
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-
-    from haptic_drake.catalog import resolve_object
-    from haptic_drake.config import GraspConfig
-    from haptic_drake.sim.scene import add_grasp_scene
-
-    builder = DiagramBuilder()
-    scene = add_grasp_scene(builder, object_id, GraspConfig().scene)
-    simulator = Simulator(builder.Build())
-    context = scene.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    tilt0 = np.radians(START_TILT_DEG)
-    half_width = resolve_object(object_id).size[1] / 2
-    start = RigidTransform(RollPitchYaw(tilt0, 0.0, 0.0), [0.0, 0.0, half_width * np.sin(tilt0) + 1e-4])
-    scene.plant.SetFreeBodyPose(context, scene.object_body, start)
-    try:
-        simulator.AdvanceTo(SETTLE_TIME)
-    except RuntimeError as err:
-        return {"ok": False, "problem": f"the settle failed: {' '.join(str(err).split())[:200]}"}
-    X = scene.plant.EvalBodyPoseInWorld(context, scene.object_body)
-    moved = float(np.linalg.norm(X.translation()[:2]))
-    tilt = float(np.degrees(np.arccos(np.clip(X.rotation().matrix()[2, 2], -1.0, 1.0))))
-    ok = moved < MAX_SETTLE_MOVE and tilt < MAX_SETTLE_TILT_DEG
-    problem = None if ok else (f"it does not stand: tipped {START_TILT_DEG:g} deg, it ended "
-                               f"{tilt:.1f} deg tilted, moved {1000 * moved:.1f} mm in "
-                               f"{SETTLE_TIME:g} s (give it a stance)")
-    return {"moved_mm": 1000 * moved, "tilt_deg": tilt, "ok": ok, "problem": problem}
-
-
 def three_finger_rate(object_id: str, yaws: int, approach: str = "policy") -> dict[str, Any]:
     """Grasp at ``yaws`` hand yaws evenly over 360 deg with the measured policy's first
     action (``approach="policy"``, what collect and identify do by default), or with the
@@ -387,6 +347,7 @@ def approach_source(kind: str, entry_has_one: bool) -> str:
 
 def run_objects_check(args: argparse.Namespace) -> int:
     from haptic_drake.object_catalog import read_catalog, write_catalog
+    from haptic_drake.sim.standing import settle
 
     if args.yaws < 0:
         raise UsageError(f"--yaws must be >= 0, got {args.yaws}")
@@ -397,7 +358,7 @@ def run_objects_check(args: argparse.Namespace) -> int:
     report, failed = {}, False
     for info in objects:
         result: dict[str, Any] = {"model": check_model(info)}
-        result["stands"] = settle(info.ycb_id)
+        result["stands"] = settle(info.ycb_id)  # haptic_drake.sim.standing
         if args.yaws:
             grasps = three_finger_rate(info.ycb_id, args.yaws, args.approach)
             grasps["approach"]["source"] = approach_source(args.approach, own[info.ycb_id])
@@ -437,8 +398,9 @@ def _print_check(info: Any, result: dict[str, Any]) -> None:
     print(f"  model: loads; principal moments {moments} kg m^2{inertia_from}"
           + (f"; {model['problem']}" if model["problem"] else ""))
     stands = result["stands"]
-    print("  stands: " + (f"moved {stands['moved_mm']:.2f} mm, tilted {stands['tilt_deg']:.2f} deg"
-                          if "moved_mm" in stands else "no")
+    print("  stands: " + (f"tipped {stands['tip_deg']:.3g} deg (its margin {stands['margin_deg']:.1f} "
+                          f"deg), moved {stands['moved_mm']:.2f} mm, tilted {stands['tilt_deg']:.2f} "
+                          f"deg after {stands['time_s']:.1f} s" if "moved_mm" in stands else "no")
           + (f"; {stands['problem']}" if stands["problem"] else ""))
     if "grasps" in result:
         g = result["grasps"]

@@ -134,7 +134,31 @@ def test_check_finds_an_object_that_does_not_stand(tmp_path, capsys):
     assert main(["objects", "check", str(cat), "--yaws", "0"]) == 1
     out = capsys.readouterr().out
     assert "tip_cone (tip_cone): 60.0 x 60.0 x 70.0 mm, 0.1 kg: FAILED" in out
-    assert "it does not stand: tipped 3 deg" in out
+    assert "it does not stand: its centre of mass, 52 mm up, is over the edge" in out
+
+
+def test_the_stability_margin_is_the_tip_past_which_the_centre_of_mass_overhangs():
+    from haptic_drake.sim.standing import stability_margin_deg
+
+    # A uniform 70 x 230 mm cylinder on its base: 35 mm over 115 mm, 16.9 deg.
+    assert stability_margin_deg([0.0, 0.0, 0.115], -0.035) == pytest.approx(16.9275, abs=1e-4)
+    assert stability_margin_deg([0.0, 0.01, 0.1], -0.01) == pytest.approx(11.3099, abs=1e-4)
+    assert stability_margin_deg([0.0, 0.0, 0.05], 0.0) == 0.0  # on a point
+
+
+@pytest.mark.slow
+def test_check_stands_a_tall_cylinder_with_the_hand_clear_of_it(tmp_path, capsys):
+    import json
+
+    bottle = tmp_path / "bottle.stl"  # 230 mm: the hand used to wait inside it, 150 mm up
+    trimesh.creation.cylinder(radius=0.035, height=0.23, sections=32).export(str(bottle))
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, bottle, "bottle", "--mass", "0.3") == 0
+    capsys.readouterr()
+    assert main(["objects", "check", str(cat), "--yaws", "0", "--json"]) == 0
+    stands = json.loads(capsys.readouterr().out)["objects"]["bottle"]["stands"]
+    assert stands["ok"] and stands["tip_deg"] == 3.0 and stands["com_height_mm"] == pytest.approx(115)
+    assert stands["tilt_deg"] < 1.5 and stands["moved_mm"] < 5
 
 
 @pytest.mark.parametrize("flag, value, shown", [
