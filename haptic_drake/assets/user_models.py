@@ -134,6 +134,41 @@ def stand(mesh: trimesh.Trimesh, rpy_deg: list[float] | None) -> tuple[trimesh.T
     return mesh, [float(v) for v in offset]
 
 
+STANCE_TIE = 1e-3
+"""Resting poses whose probabilities differ by less than this are equally likely: of
+those, the one nearest the file's own frame is taken (a can's two flat ends)."""
+
+
+def find_stance(entry: CatalogObject, catalog_path: Path) -> tuple[list[float], str]:
+    """How a mesh entry most likely rests on the table (haptic_drake/assets/resting.py,
+    with its centre of mass as its inertia has it): the stance (roll, pitch, yaw, deg)
+    that puts that face down with the least turn, its footprint lined up with x and y, and
+    one line saying which it chose."""
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    from haptic_drake.assets.resting import (
+        SAME_FACE_DEG,
+        aligning_yaw,
+        resting_faces,
+        rotation_onto_table,
+    )
+
+    mesh, _ = load_mesh((catalog_path.parent / entry.mesh).resolve(), entry.units)
+    inertial, _, _ = inertial_of(mesh, entry)
+    faces = resting_faces(mesh, np.asarray(inertial.com))
+    likely = [f for f in faces if f[1] >= faces[0][1] - STANCE_TIE]
+    normal, probability = min(likely, key=lambda f: (float(f[0][2]), *f[0]))  # nearest the bottom
+    down = rotation_onto_table(normal)
+    yaw = aligning_yaw((mesh.convex_hull.vertices @ down.T)[:, :2])  # its footprint along x, y
+    turn = RotationMatrix.MakeZRotation(yaw).matrix() @ down
+    rpy = RollPitchYaw(RotationMatrix(turn)).vector()
+    stance = [float(round(np.degrees(v), 4)) + 0.0 for v in rpy]
+    own = sum(p for n, p in faces if n[2] <= -np.cos(np.radians(SAME_FACE_DEG)))
+    line = (f"stance: its most likely resting pose, --stance-rpy-deg {' '.join(f'{v:g}' for v in stance)} "
+            f"(probability {probability:.2f}; as the file has it: {own:.2f})")
+    return stance, line
+
+
 BASE_TOLERANCE = 0.001
 """Vertices this close to the lowest point (m) are what the object stands on."""
 

@@ -89,7 +89,8 @@ def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
                      "mesh's volume, or its convex hull if not watertight)")
     add.add_argument("--stance-rpy-deg", type=float, nargs=3, default=None,
                      metavar=("ROLL", "PITCH", "YAW"),
-                     help="turn the mesh to how it stands (default: as given)")
+                     help="turn the mesh to how it stands (default: its most likely resting "
+                     "pose, found and written into the entry; 0 0 0: as the file has it)")
     add.add_argument("--size", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
                      help="a --model's bounding box (m)")
     add.add_argument("--body", default="", help="a --model's body that is the object (default: the id)")
@@ -229,7 +230,7 @@ def _relative(path: Path, catalog: Path) -> str:
 
 
 def run_objects_add(args: argparse.Namespace) -> int:
-    from haptic_drake.assets.user_models import build_object, mesh_facts
+    from haptic_drake.assets.user_models import build_object, find_stance, mesh_facts
     from haptic_drake.object_catalog import (
         CatalogError,
         CatalogObject,
@@ -262,10 +263,15 @@ def run_objects_add(args: argparse.Namespace) -> int:
         entry.model = _relative(source, path)
     catalog.objects.append(entry)
     check_catalog(catalog, path)  # every rule, before anything is built or written
+    stance = None
+    if entry.mesh and entry.stance_rpy_deg is None:  # how it rests, written into the entry
+        entry.stance_rpy_deg, stance = find_stance(entry, path.resolve())
     info = build_object(entry, path.resolve(), cache_dir(path))
     write_catalog(path, catalog)
     size = " x ".join(f"{1000 * s:.1f}" for s in info.size)
     print(f"added {info.ycb_id} to {path}: {size} mm, {info.mass:g} kg")
+    if stance is not None:
+        print(f"  {stance}")
     facts = mesh_facts(info)
     if facts is not None:
         print(f"  model: {info.model_file}")

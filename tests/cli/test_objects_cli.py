@@ -217,3 +217,52 @@ def test_check_grasp_and_collect_use_the_tuned_approach_when_asked(tmp_path, cap
                  "ring:8", "--approach", "per-object", "--out", str(out), "--no-progress"]) == 0
     db = load(out)
     assert db.valid.all() and db.actions == ["per-object"]  # the policy misses at 4 of 8
+
+
+def _rectangle_probability(a: float, b: float, d: float) -> float:
+    """The solid angle of an a x b rectangle seen from d over its centre, over 4 pi."""
+    import math
+
+    return math.asin(a * b / math.sqrt((a * a + 4 * d * d) * (b * b + 4 * d * d))) / math.pi
+
+
+def test_add_finds_how_a_mesh_rests_when_no_stance_is_given(tmp_path, capsys):
+    plate = tmp_path / "plate.stl"  # 100 x 80 x 20 mm, standing on a long edge in the file
+    trimesh.creation.box(extents=(0.1, 0.02, 0.08)).export(str(plate))
+    cat = tmp_path / "objects.yaml"
+    assert _add(cat, plate, "plate") == 0
+    out = capsys.readouterr().out
+    assert "added plate to " in out and "100.0 x 80.0 x 20.0 mm" in out  # lying flat
+    # Each big face: 40.0 % of drops (both: 80 %); the file's bottom 6.1 %.
+    big, own = _rectangle_probability(0.1, 0.08, 0.01), _rectangle_probability(0.1, 0.02, 0.04)
+    assert (round(big, 2), round(own, 2)) == (0.40, 0.06)
+    line = ("  stance: its most likely resting pose, --stance-rpy-deg 90 0 0 "
+            "(probability 0.40; as the file has it: 0.06)\n")
+    assert line in out
+    assert "stance_rpy_deg: [90.0, 0.0, 0.0]" in cat.read_text()  # written into the entry
+    assert _add(cat, _brick(tmp_path), "brick") == 0  # 60 x 50 x 40 mm: rests as the file has it
+    bottom = f"{_rectangle_probability(0.06, 0.05, 0.02):.2f}"  # 0.23
+    assert (f"--stance-rpy-deg 0 0 0 (probability {bottom}; as the file has it: {bottom})"
+            in capsys.readouterr().out)
+    assert _add(cat, plate, "kept", "--stance-rpy-deg", "0", "0", "0") == 0
+    out = capsys.readouterr().out
+    assert "100.0 x 20.0 x 80.0 mm" in out and "stance:" not in out
+
+
+def test_the_resting_pose_of_a_turned_mesh_lines_its_footprint_up_and_is_deterministic():
+    import numpy as np
+
+    from haptic_drake.assets.resting import aligning_yaw, resting_faces
+
+    box = trimesh.creation.box(extents=(0.1, 0.02, 0.08))
+    box.apply_transform(trimesh.transformations.rotation_matrix(0.3, [0, 0, 1]))
+    faces = resting_faces(box, box.center_mass)
+    pairs = [_rectangle_probability(*abd) for abd in ((0.1, 0.08, 0.01), (0.1, 0.02, 0.04),
+                                                      (0.02, 0.08, 0.05))]
+    assert [p for _, p in faces] == pytest.approx([p for p in pairs for _ in "ab"], abs=1e-9)
+    assert sum(p for _, p in faces) == pytest.approx(1.0)
+    again = resting_faces(box, box.center_mass)
+    assert all(np.array_equal(a, b) and p == q for (a, p), (b, q) in zip(faces, again))
+    assert aligning_yaw(box.vertices[:, :2]) == pytest.approx(-0.3)
+    disc = trimesh.creation.cylinder(radius=0.03, height=0.01, sections=48)
+    assert aligning_yaw(disc.vertices[:, :2]) == 0.0  # round: nothing gained by a turn
