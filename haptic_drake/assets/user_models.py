@@ -164,7 +164,8 @@ def find_stance(entry: CatalogObject, catalog_path: Path) -> tuple[list[float], 
     rpy = RollPitchYaw(RotationMatrix(turn)).vector()
     stance = [float(round(np.degrees(v), 4)) + 0.0 for v in rpy]
     own = sum(p for n, p in faces if n[2] <= -np.cos(np.radians(SAME_FACE_DEG)))
-    line = (f"stance: its most likely resting pose, --stance-rpy-deg {' '.join(f'{v:g}' for v in stance)} "
+    flag = " ".join(f"{v:g}" for v in stance)
+    line = (f"stance: its most likely resting pose, --stance-rpy-deg {flag} "
             f"(probability {probability:.2f}; as the file has it: {own:.2f})")
     return stance, line
 

@@ -196,7 +196,8 @@ def run_objects_tune(args: argparse.Namespace) -> int:
     above = _floats(args.above, "--above", 0.0, FINGER_REACH, low_open=True) or list(ABOVE_TOP)
     spreads = _floats(args.spreads, "--spreads", 0.0, 180.0) or list(SPREADS)
     # Within the palm's radius: further, the object's axis is off the palm.
-    offsets = _floats(args.palm_offsets, "--palm-offsets", -PALM_RADIUS, PALM_RADIUS) or list(PALM_OFFSETS)
+    offsets = (_floats(args.palm_offsets, "--palm-offsets", -PALM_RADIUS, PALM_RADIUS)
+               or list(PALM_OFFSETS))
     yaws = [360.0 * k / args.yaws for k in range(args.yaws)]
     results = {}
     for info in _selected(args):
@@ -346,7 +347,7 @@ def three_finger_rate(object_id: str, yaws: int, approach: str = "policy") -> di
 def approach_source(kind: str, entry_has_one: bool) -> str:
     """Where the approach ``objects check`` grasped with came from, in words."""
     if kind == "policy":
-        return "the measured policy's first action, the same for every object"
+        return "the measured policy, the same for every object"
     return ("the catalogue entry's own" if entry_has_one
             else "the object's own, derived from its size (its entry has none)")
 
@@ -412,6 +413,6 @@ def _print_check(info: Any, result: dict[str, Any]) -> None:
         g = result["grasps"]
         a = g["approach"]
         print(f"  three fingers at {g['rate']:.0%} of {g['yaws']} yaws (approach {a['kind']}: "
-              f"{a['source']}; {a['direction']}, height {a['height']:g} m, spread "
+              f"{a['source']}; {a['direction']}, height {a['height']:.4g} m, spread "
               f"{a['spread_deg']:g} deg)"
               + (f"; {g['problem']}" if g["problem"] else ""))

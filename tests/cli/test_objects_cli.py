@@ -153,7 +153,7 @@ def test_check_stands_a_tall_cylinder_with_the_hand_clear_of_it(tmp_path, capsys
     bottle = tmp_path / "bottle.stl"  # 230 mm: the hand used to wait inside it, 150 mm up
     trimesh.creation.cylinder(radius=0.035, height=0.23, sections=32).export(str(bottle))
     cat = tmp_path / "objects.yaml"
-    assert _add(cat, bottle, "bottle", "--mass", "0.3") == 0
+    assert _add(cat, bottle, "bottle", "--mass", "0.3", "--stance-rpy-deg", "0", "0", "0") == 0
     capsys.readouterr()
     assert main(["objects", "check", str(cat), "--yaws", "0", "--json"]) == 0
     stands = json.loads(capsys.readouterr().out)["objects"]["bottle"]["stands"]
@@ -184,7 +184,7 @@ def test_check_grasp_and_collect_use_the_tuned_approach_when_asked(tmp_path, cap
     box = tmp_path / "meat.stl"  # the potted meat can's box: spread 0 misses at diagonals
     trimesh.creation.box(extents=(0.101, 0.051, 0.083)).export(str(box))
     cat = tmp_path / "objects.yaml"
-    assert _add(cat, box, "meat_box", "--mass", "0.37") == 0
+    assert _add(cat, box, "meat_box", "--mass", "0.37", "--stance-rpy-deg", "0", "0", "0") == 0
     assert main(["objects", "tune", str(cat), "--yaws", "8", "--spreads", "30",
                  "--above", "0.045"]) == 0
     assert "chose height 0.128 m, spread 30 deg (100% of 8 yaws)" in capsys.readouterr().out
