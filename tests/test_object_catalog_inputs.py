@@ -296,7 +296,10 @@ def test_the_distance_to_a_surface_with_a_few_large_triangles_is_the_brute_force
 def test_a_scanned_boxs_collision_mesh_stays_within_1_mm_of_its_surface(tmp_path, capsys):
     """4 mm clustering cuts the box's corners by 1.5 mm; the spacing is refined to 2 mm."""
     box = _dense_box(tmp_path / "meshes" / "box.obj")
-    assert _add(tmp_path / "c.yaml", "--mesh", str(box), "--id", "box", "--mass", "0.3") == 0
+    # As the file has it (the resting pose found without a stance tilts the noisy box by
+    # 0.04 deg, which moves the clustering grid: tested on its own in test_objects_cli).
+    assert _add(tmp_path / "c.yaml", "--mesh", str(box), "--id", "box", "--mass", "0.3",
+                "--stance-rpy-deg", "0", "0", "0") == 0
     collision = trimesh.load(str(tmp_path / "c_models" / "box" / "box_collision.obj"), force="mesh")
     assert len(collision.faces) < 12288
     # Distances from the collision surface (where the fingers touch) to the box, exactly.

@@ -36,20 +36,19 @@ it, or $HAPTIC_DRAKE_CACHE).
 _CHECK_EPILOG = """\
 For every object (or those named with --objects): the model builds and loads in Drake;
 mass and inertia are physical (and the inertia's radius of gyration fits the object's
-size); the object stands on the table (started 3 deg tipped, it rights itself within
-1.5 deg and moves under 5 mm in a 0.5 s settle); and grasps at --yaws hand yaws with its
-approach put all three fingers on it (the three-finger rate; below --min-rate fails).
---record writes the rate it measured into the catalogue file.
+size); the object stands on the table (started tipped 3 deg, or half its stability
+margin atan(base / centre of mass height) if that is smaller, it rights itself to within
+half the tip and moves under 5 mm, the hand clear above it; a margin under 1 deg does
+not stand); and grasps at --yaws hand yaws put all three fingers on it (the three-finger
+rate; below --min-rate fails), with the measured policy (--approach policy, the default)
+or the object's own approach (--approach per-object: its entry's, as objects tune wrote
+it). --record writes the rate it measured into the catalogue file.
 
 exit status: 0 every object passed; 1 an object failed a check; 2 bad input.
 """
 
-SETTLE_TIME = 0.5
-"""Simulated seconds the object stands on the table alone (s)."""
-START_TILT_DEG = 3.0
-"""It starts this tipped (about x, resting on its lower edge): standing, it rights itself."""
-MAX_SETTLE_MOVE = 0.005
-MAX_SETTLE_TILT_DEG = 1.5
+APPROACHES = ("policy", "per-object")
+"""``--approach`` of ``objects check`` (as ``collect``'s: haptic_drake.data.sweep.APPROACH_CHOICES)."""
 
 
 def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -90,7 +89,8 @@ def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
                      "mesh's volume, or its convex hull if not watertight)")
     add.add_argument("--stance-rpy-deg", type=float, nargs=3, default=None,
                      metavar=("ROLL", "PITCH", "YAW"),
-                     help="turn the mesh to how it stands (default: as given)")
+                     help="turn the mesh to how it stands (default: its most likely resting "
+                     "pose, found and written into the entry; 0 0 0: as the file has it)")
     add.add_argument("--size", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
                      help="a --model's bounding box (m)")
     add.add_argument("--body", default="", help="a --model's body that is the object (default: the id)")
@@ -109,6 +109,11 @@ def add_objects_parser(subparsers: Any) -> argparse.ArgumentParser:
                        help="lowest passing three-finger rate (default 0.75)")
     check.add_argument("--record", action="store_true",
                        help="write each object's measured three-finger rate into the catalogue")
+    check.add_argument("--approach", choices=APPROACHES, default="policy",
+                       help="policy (default): the measured approach that collect and identify "
+                       "use for every object; per-object: the object's own approach, its "
+                       "entry's (objects tune writes it), as collect --approach per-object "
+                       "grasps it (database studies only: the hand must not know the object)")
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.set_defaults(func=run_objects_check)
     tune = verbs.add_parser(
@@ -145,7 +150,10 @@ was written but misses a finger at some yaw; 2 bad input.
 """
 
 
-def _floats(text: str | None, flag: str) -> list[float] | None:
+def _floats(text: str | None, flag: str, low: float, high: float,
+            low_open: bool = False) -> list[float] | None:
+    """A comma list of numbers in ``[low, high]`` (``(low, high)`` with ``low_open``):
+    a value outside is refused, never clamped or skipped without a word."""
     if text is None:
         return None
     try:
@@ -154,6 +162,10 @@ def _floats(text: str | None, flag: str) -> list[float] | None:
         raise UsageError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
     if not values:
         raise UsageError(f"{flag}: give at least one value")
+    for v in values:
+        if not (math.isfinite(v) and (v > low if low_open else v >= low) and v <= high):
+            bounds = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+            raise UsageError(f"{flag}: each value must be a number in {bounds}, got {v:g}")
     return values
 
 
@@ -174,14 +186,18 @@ def _selected(args: argparse.Namespace) -> list[Any]:
 
 
 def run_objects_tune(args: argparse.Namespace) -> int:
+    from haptic_drake.config import FINGER_REACH, PALM_RADIUS
     from haptic_drake.object_catalog import read_catalog, write_catalog
     from haptic_drake.sim.tuning import ABOVE_TOP, PALM_OFFSETS, SPREADS, candidates, tune_approach
 
     if args.yaws < 1:
         raise UsageError(f"--yaws must be >= 1, got {args.yaws}")
-    above = _floats(args.above, "--above") or list(ABOVE_TOP)
-    spreads = _floats(args.spreads, "--spreads") or list(SPREADS)
-    offsets = _floats(args.palm_offsets, "--palm-offsets") or list(PALM_OFFSETS)
+    # Above the top and within the finger reach (else the fingers close above it).
+    above = _floats(args.above, "--above", 0.0, FINGER_REACH, low_open=True) or list(ABOVE_TOP)
+    spreads = _floats(args.spreads, "--spreads", 0.0, 180.0) or list(SPREADS)
+    # Within the palm's radius: further, the object's axis is off the palm.
+    offsets = (_floats(args.palm_offsets, "--palm-offsets", -PALM_RADIUS, PALM_RADIUS)
+               or list(PALM_OFFSETS))
     yaws = [360.0 * k / args.yaws for k in range(args.yaws)]
     results = {}
     for info in _selected(args):
@@ -203,7 +219,9 @@ def run_objects_tune(args: argparse.Namespace) -> int:
                 entry.approach = results[entry.id].approach
                 entry.three_finger_rate = results[entry.id].rate
         write_catalog(args.catalog, catalog)
-        print(f"wrote the approaches into {args.catalog}")
+        print(f"wrote the approaches into {args.catalog}; they are each object's own: grasp, "
+              "check and collect use them with --approach per-object (the default, policy, "
+              "does not know the object)")
     return 0 if all(r.rate == 1.0 for r in results.values()) else 1
 
 
@@ -213,7 +231,7 @@ def _relative(path: Path, catalog: Path) -> str:
 
 
 def run_objects_add(args: argparse.Namespace) -> int:
-    from haptic_drake.assets.user_models import mesh_facts, staged_object
+    from haptic_drake.assets.user_models import find_stance, mesh_facts, staged_object
     from haptic_drake.object_catalog import (
         CatalogError,
         CatalogObject,
@@ -246,12 +264,17 @@ def run_objects_add(args: argparse.Namespace) -> int:
         entry.model = _relative(source, path)
     catalog.objects.append(entry)
     check_catalog(catalog, path)  # every rule, before anything is built or written
+    stance = None
+    if entry.mesh and entry.stance_rpy_deg is None:  # how it rests, written into the entry
+        entry.stance_rpy_deg, stance = find_stance(entry, path.resolve())
     # The model is built aside and moved into place once the catalogue is written: a
     # refused input, Ctrl-C or a full disk leaves neither.
     with staged_object(entry, path.resolve(), cache_dir(path)) as info:
         write_catalog(path, catalog)
     size = " x ".join(f"{1000 * s:.1f}" for s in info.size)
     print(f"added {info.ycb_id} to {path}: {size} mm, {info.mass:g} kg")
+    if stance is not None:
+        print(f"  {stance}")
     facts = mesh_facts(info)
     if facts is not None:
         print(f"  model: {info.model_file}")
@@ -296,48 +319,17 @@ def check_model(info: Any) -> dict[str, Any]:
             "ok": problem is None, "problem": problem}
 
 
-def settle(object_id: str) -> dict[str, Any]:
-    """Let the object stand on the table alone (hand held still above it) for
-    :data:`SETTLE_TIME`, from :data:`START_TILT_DEG` tipped: how far it moved and how
-    tilted it ends (an object that stands rights itself; one on a point falls over)."""
-    import numpy as np
-    from pydrake.math import RigidTransform, RollPitchYaw
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-
-    from haptic_drake.catalog import resolve_object
-    from haptic_drake.config import GraspConfig
-    from haptic_drake.sim.scene import add_grasp_scene
-
-    builder = DiagramBuilder()
-    scene = add_grasp_scene(builder, object_id, GraspConfig().scene)
-    simulator = Simulator(builder.Build())
-    context = scene.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    tilt0 = np.radians(START_TILT_DEG)
-    half_width = resolve_object(object_id).size[1] / 2
-    start = RigidTransform(RollPitchYaw(tilt0, 0.0, 0.0), [0.0, 0.0, half_width * np.sin(tilt0) + 1e-4])
-    scene.plant.SetFreeBodyPose(context, scene.object_body, start)
-    try:
-        simulator.AdvanceTo(SETTLE_TIME)
-    except RuntimeError as err:
-        return {"ok": False, "problem": f"the settle failed: {' '.join(str(err).split())[:200]}"}
-    X = scene.plant.EvalBodyPoseInWorld(context, scene.object_body)
-    moved = float(np.linalg.norm(X.translation()[:2]))
-    tilt = float(np.degrees(np.arccos(np.clip(X.rotation().matrix()[2, 2], -1.0, 1.0))))
-    ok = moved < MAX_SETTLE_MOVE and tilt < MAX_SETTLE_TILT_DEG
-    problem = None if ok else (f"it does not stand: tipped {START_TILT_DEG:g} deg, it ended "
-                               f"{tilt:.1f} deg tilted, moved {1000 * moved:.1f} mm in "
-                               f"{SETTLE_TIME:g} s (give it a stance)")
-    return {"moved_mm": 1000 * moved, "tilt_deg": tilt, "ok": ok, "problem": problem}
-
-
-def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
-    """Grasp at ``yaws`` hand yaws evenly over 360 deg with the object's approach."""
+def three_finger_rate(object_id: str, yaws: int, approach: str = "policy") -> dict[str, Any]:
+    """Grasp at ``yaws`` hand yaws evenly over 360 deg with the measured policy's first
+    action (``approach="policy"``, what collect and identify do by default), or with the
+    object's own approach (``"per-object"``: its entry's, as ``objects tune`` wrote it,
+    what ``collect --approach per-object`` grasps with)."""
     from haptic_drake.config import GraspConfig
     from haptic_drake.contact_types import GraspPose
+    from haptic_drake.data.sweep import with_approach
     from haptic_drake.sim.grasp import GraspRunner
 
-    config = GraspConfig()
+    config = with_approach(GraspConfig(), approach)
     runner = GraspRunner(object_id, config)
     missing = []
     for k in range(yaws):
@@ -346,7 +338,7 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
         if outcome.status != "ok":
             missing.append(yaw)
     rate = (yaws - len(missing)) / yaws
-    approach = runner.parts.scene.approach
+    approach_kind, approach = approach, runner.parts.scene.approach
     height = approach.height
     if runner.parts.scene.measured:  # the policy's first action over the measured top
         from haptic_drake.sim.scene import object_pose
@@ -354,28 +346,41 @@ def three_finger_rate(object_id: str, yaws: int) -> dict[str, Any]:
         top = runner.parts.top_sensor.top_at(object_pose())
         height = config.scene.policy.palm_height(config.scene.actions[0], top)
     return {"rate": rate, "yaws": yaws, "yaws_missing_a_finger": missing,
-            "approach": {"direction": approach.direction, "height": height,
+            "approach": {"kind": approach_kind, "direction": approach.direction, "height": height,
                          "spread_deg": approach.spread_deg, "palm_offset": approach.palm_offset}}
+
+
+def approach_source(kind: str, entry_has_one: bool) -> str:
+    """Where the approach ``objects check`` grasped with came from, in words."""
+    if kind == "policy":
+        return "the measured policy, the same for every object"
+    return ("the catalogue entry's own" if entry_has_one
+            else "the object's own, derived from its size (its entry has none)")
 
 
 def run_objects_check(args: argparse.Namespace) -> int:
     from haptic_drake.object_catalog import read_catalog, write_catalog
+    from haptic_drake.sim.standing import settle
 
     if args.yaws < 0:
         raise UsageError(f"--yaws must be >= 0, got {args.yaws}")
     if not 0.0 <= args.min_rate <= 1.0:
         raise UsageError(f"--min-rate must be in [0, 1], got {args.min_rate:g}")
     objects = _selected(args)
+    own = {e.id: e.approach is not None for e in read_catalog(args.catalog).objects}
     report, failed = {}, False
     for info in objects:
         result: dict[str, Any] = {"model": check_model(info)}
-        result["stands"] = settle(info.ycb_id)
+        result["stands"] = settle(info.ycb_id)  # haptic_drake.sim.standing
         if args.yaws:
-            grasps = three_finger_rate(info.ycb_id, args.yaws)
+            grasps = three_finger_rate(info.ycb_id, args.yaws, args.approach)
+            grasps["approach"]["source"] = approach_source(args.approach, own[info.ycb_id])
             grasps["ok"] = grasps["rate"] >= args.min_rate
             grasps["problem"] = None if grasps["ok"] else (
                 f"three fingers at only {grasps['rate']:.0%} of {args.yaws} yaws "
-                f"(--min-rate {args.min_rate:g}); set its approach (docs/objects.md)")
+                f"(--min-rate {args.min_rate:g}); "
+                + ("try objects tune, then check --approach per-object (docs/objects.md)"
+                   if args.approach == "policy" else "set its approach (docs/objects.md)"))
             result["grasps"] = grasps
         result["ok"] = all(part["ok"] for part in result.values() if isinstance(part, dict))
         failed |= not result["ok"]
@@ -406,12 +411,14 @@ def _print_check(info: Any, result: dict[str, Any]) -> None:
     print(f"  model: loads; principal moments {moments} kg m^2{inertia_from}"
           + (f"; {model['problem']}" if model["problem"] else ""))
     stands = result["stands"]
-    print("  stands: " + (f"moved {stands['moved_mm']:.2f} mm, tilted {stands['tilt_deg']:.2f} deg"
-                          if "moved_mm" in stands else "no")
+    print("  stands: " + (f"tipped {stands['tip_deg']:.3g} deg (its margin {stands['margin_deg']:.1f} "
+                          f"deg), moved {stands['moved_mm']:.2f} mm, tilted {stands['tilt_deg']:.2f} "
+                          f"deg after {stands['time_s']:.1f} s" if "moved_mm" in stands else "no")
           + (f"; {stands['problem']}" if stands["problem"] else ""))
     if "grasps" in result:
         g = result["grasps"]
         a = g["approach"]
-        print(f"  three fingers at {g['rate']:.0%} of {g['yaws']} yaws (approach {a['direction']}, "
-              f"height {a['height']:g} m, spread {a['spread_deg']:g} deg)"
+        print(f"  three fingers at {g['rate']:.0%} of {g['yaws']} yaws (approach {a['kind']}: "
+              f"{a['source']}; {a['direction']}, height {a['height']:.4g} m, spread "
+              f"{a['spread_deg']:g} deg)"
               + (f"; {g['problem']}" if g["problem"] else ""))
