@@ -20,8 +20,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from haptic_drake.catalog import resolve_object
-from haptic_drake.cli.identify import belief_columns
+from haptic_drake.catalog import column_names, resolve_object
 from haptic_drake.data import load
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
 from haptic_drake.diagrams.compose import add_classifier, add_controller
@@ -63,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     initialize(diagram, context, args.seed)
     simulator.AdvanceTo(args.grasps * period + 1e-9)
 
-    short = belief_columns(ring.objects)
+    short = column_names(ring.objects)
     widths = [max(10, len(s)) for s in short]
     print(f"{resolve_object(args.object).ycb_id}: belief after each grasp, PN and P side by side")
     print("grasp  method " + " ".join(f"{s:>{w}}" for s, w in zip(short, widths)))
@@ -77,6 +76,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
-    from haptic_drake.cli.reporting import run_main
+    from haptic_drake.reporting import run_main
 
     raise SystemExit(run_main(main))

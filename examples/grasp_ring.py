@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
 
     meshcat = None
     if args.meshcat:
-        from haptic_drake.cli.grasp import start_meshcat  # refused in one line if forbidden
+        from haptic_drake.sim.meshcat import start_meshcat  # refused in one line if forbidden
 
         meshcat = start_meshcat()
     runner = GraspRunner(args.object, meshcat=meshcat)
@@ -70,6 +70,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
-    from haptic_drake.cli.reporting import run_main
+    from haptic_drake.reporting import run_main
 
     raise SystemExit(run_main(main))

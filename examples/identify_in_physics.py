@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from haptic_drake.cli.identify import belief_columns
+from haptic_drake.catalog import column_names
 from haptic_drake.data import load
 from haptic_drake.data.database import check_output_file
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
 
     meshcat = None
     if args.meshcat:
-        from haptic_drake.cli.grasp import start_meshcat  # refused in one line if forbidden
+        from haptic_drake.sim.meshcat import start_meshcat  # refused in one line if forbidden
 
         meshcat = start_meshcat()
     config = load_recognition_config(method=args.method)
@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     runner = setup.runner
     if args.graphviz is not None:
         atomic_write_text(args.graphviz, runner.parts.diagram.GetGraphvizString(max_depth=2))
-    objects = belief_columns(runner.parts.classifier.objects)
+    objects = column_names(runner.parts.classifier.objects)
     widths = [max(10, len(o)) for o in objects]
     print(f"{runner.object_id} in physics, {args.method}/{args.exploration}, between grasps: "
           f"{args.between}")
@@ -84,6 +84,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
-    from haptic_drake.cli.reporting import run_main
+    from haptic_drake.reporting import run_main
 
     raise SystemExit(run_main(main))

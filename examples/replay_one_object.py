@@ -54,6 +54,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # bad input: one line and exit 2, as the haptic-drake CLI
-    from haptic_drake.cli.reporting import run_main
+    from haptic_drake.reporting import run_main
 
     raise SystemExit(run_main(main))

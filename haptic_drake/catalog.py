@@ -319,6 +319,19 @@ def object_set(name: str) -> list[ObjectInfo]:
     return [resolve_object(i) for i in sets[key]]
 
 
+def column_names(objects: Any) -> list[str]:
+    """Column headings for a belief over ``objects``: each object's catalogue alias, whole
+    and unique (the YCB names cut to ten letters were not: both stacking cups were
+    "cups"); a name the catalogue does not know stands as it is."""
+    names = []
+    for name in objects:
+        try:
+            names.append(resolve_object(name).alias)
+        except UnknownObjectError:
+            names.append(name)
+    return names
+
+
 def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[ObjectInfo]:
     """Resolve object names and set names into objects, in order, without repeats.
 

@@ -309,7 +309,7 @@ def _write(path: Path, text: str, shown: Path) -> None:
         atomic_write_text(path, text)
     except OSError as err:
         if err.errno in DISK_FULL_ERRNOS:
-            raise  # one line naming the file and the free space (cli.reporting)
+            raise  # one line naming the file and the free space (haptic_drake.reporting)
         raise cache_write_error(shown, err) from None
 
 

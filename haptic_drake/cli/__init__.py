@@ -5,7 +5,7 @@ file, an output path that cannot be written: any
 :class:`~haptic_drake.errors.HapticDrakeError`) prints one line
 ``haptic-drake: error: ...`` and exits with status 2, before any work starts. A full disk
 is one line naming the path and the free space (exit 1); a closed stdout pipe
-(``| head``) a quiet exit 141; Ctrl-C exits with 130 (:mod:`haptic_drake.cli.reporting`).
+(``| head``) a quiet exit 141; Ctrl-C exits with 130 (:mod:`haptic_drake.reporting`).
 Any other exception is a bug or an internal failure and keeps its traceback (exit 1).
 Every verb module is imported here, unconditionally: a verb that cannot be
 imported is an error, never a verb silently missing from ``--help``.
@@ -23,7 +23,7 @@ from haptic_drake.cli.identify import add_identify_parser
 from haptic_drake.cli.models import add_models_parser
 from haptic_drake.cli.objects import add_objects_parser
 from haptic_drake.cli.reproduce import add_reproduce_parser
-from haptic_drake.cli.reporting import run_reporting
+from haptic_drake.reporting import run_reporting
 from haptic_drake.errors import command_line_spelling
 
 REGISTRARS = (

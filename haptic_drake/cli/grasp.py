@@ -76,35 +76,6 @@ def write_render(path: Path, object_name: str, positions: Any, contacts: Any, co
     return True
 
 
-MESHCAT_HINT = ("DRAKE_ALLOW_NETWORK={value} forbids Meshcat's network access; add meshcat "
-                "(DRAKE_ALLOW_NETWORK={allow}) or unset it")
-
-
-def meshcat_allowed(value: str | None) -> bool:
-    """Drake's rule for ``DRAKE_ALLOW_NETWORK`` (common/network_policy.h): unset or empty
-    allows everything, ``none`` nothing, otherwise a colon list of components."""
-    if not value:
-        return True
-    return "meshcat" in value.split(":")
-
-
-def start_meshcat() -> Any:
-    """Start Meshcat, or refuse (bad input, before any work) when the environment forbids
-    it: Drake would raise a RuntimeError that reads like a simulation failure."""
-    import os
-
-    value = os.environ.get("DRAKE_ALLOW_NETWORK")
-    if not meshcat_allowed(value):
-        parts = [p for p in (value or "").split(":") if p and p != "none"]
-        raise UsageError("--meshcat: " + MESHCAT_HINT.format(
-            value=value, allow=":".join([*parts, "meshcat"])))
-    from pydrake.geometry import StartMeshcat
-
-    meshcat = StartMeshcat()
-    print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
-    return meshcat
-
-
 def approach_config(config: Any, action: str | None) -> Any:
     """``config`` grasping each object by its own approach (``--approach per-object``:
     its catalogue entry's, or a built-in's tuned one), which is one action."""
@@ -134,6 +105,8 @@ def run_grasp(args: argparse.Namespace) -> int:
     config = load_config(GraspConfig, path=args.config) if args.config is not None else None
     if args.approach == "per-object":  # the object's own (objects tune's), a labelled opt-in
         config = approach_config(config or GraspConfig(), args.action)
+    from haptic_drake.sim.meshcat import start_meshcat
+
     meshcat = start_meshcat() if args.meshcat else None
     action = 0
     if args.action is not None and args.approach != "per-object":

@@ -284,19 +284,10 @@ def _stderr_line(kind: str) -> Any:
 
 
 def belief_columns(objects: Any) -> list[str]:
-    """Column headings: each object's catalogue alias, whole and unique (the YCB names
-    cut to ten letters were not: both stacking cups were "cups"); a name the catalogue
-    does not know stands as it is."""
-    from haptic_drake.catalog import resolve_object
-    from haptic_drake.errors import UnknownObjectError
+    """Deprecated here: :func:`haptic_drake.catalog.column_names` (the examples use it)."""
+    from haptic_drake.catalog import column_names
 
-    names = []
-    for name in objects:
-        try:
-            names.append(resolve_object(name).alias)
-        except UnknownObjectError:
-            names.append(name)
-    return names
+    return column_names(objects)
 
 
 def format_trial(trial: Any, threshold: float) -> str:
@@ -342,7 +333,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
     quiet = args.json and not sys.stdout.isatty()
     meshcat = None
     if args.meshcat:
-        from haptic_drake.cli.grasp import start_meshcat
+        from haptic_drake.sim.meshcat import start_meshcat
 
         meshcat = start_meshcat()
 

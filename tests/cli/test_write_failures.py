@@ -248,7 +248,7 @@ def test_ctrl_c_while_the_render_module_imports_is_an_interrupt_with_no_picture(
 
 
 def test_an_error_a_library_raised_from_a_ctrl_c_is_an_interrupt(capsys):
-    from haptic_drake.cli.reporting import run_reporting
+    from haptic_drake.reporting import run_reporting
 
     def interrupted():
         try:
@@ -354,7 +354,7 @@ def test_meshcat_that_drake_allow_network_forbids_is_bad_input_before_any_work(
                                             ("lcm:meshcat", True), ("none", False),
                                             ("package_map", False), ("lcm", False)])
 def test_meshcat_is_allowed_as_drake_reads_the_setting(value, allowed):
-    from haptic_drake.cli.grasp import meshcat_allowed
+    from haptic_drake.sim.meshcat import meshcat_allowed
 
     assert meshcat_allowed(value) is allowed
 
