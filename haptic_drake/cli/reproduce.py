@@ -171,6 +171,9 @@ def options(args: argparse.Namespace) -> Any:
 
         if args.sweep:
             raise UsageError("--open-set and --sweep exclude each other")
+        if args.no_figures:
+            raise UsageError("--no-figures does not apply with --open-set (its one figure, "
+                             "open_set_roc.png, is always drawn)")
         defaults = Options(methods=("PN",), explorations=("passive",))
         trials = OPEN_SET_TRIALS if trials is None else trials
         if args.budget is None and not scenario.budget:

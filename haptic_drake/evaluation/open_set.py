@@ -150,6 +150,23 @@ class OpenSetSpec:
     budget: int
     margins: tuple[float, ...]
 
+    def validate(self) -> None:
+        """The protocol's checks, before any training: whole trials and budget, a seed,
+        and a run small enough to finish (every trial's record is kept, as
+        :data:`~haptic_drake.evaluation.protocol.MAX_RUN_TRIALS` says)."""
+        from haptic_drake.errors import UsageError
+        from haptic_drake.evaluation.protocol import MAX_BUDGET, check_run_size
+        from haptic_drake.seeds import validate_seed
+
+        if self.trials < 1:
+            raise UsageError(f"--trials must be >= 1 trial per object, got {self.trials}")
+        if not 1 <= self.budget <= MAX_BUDGET:
+            raise UsageError(f"--budget must be 1 to {MAX_BUDGET:,} grasps, got {self.budget}")
+        validate_seed(self.first_seed, "--seed")
+        # each object is presented twice per cell: left out, and in the closed set
+        check_run_size(self.trials, 2 * len(self.cells) * len(self.objects),
+                       " x 2, left out and in the closed set")
+
     def tasks(self) -> list[OpenSetTask]:
         seeds = tuple(range(self.first_seed, self.first_seed + self.trials))
         out = []
@@ -174,6 +191,7 @@ def plan_open_set(opts: Any) -> tuple[OpenSetSpec, dict[DatabaseRef, Any]]:
     from haptic_drake.evaluation.run import load_databases, resolve_config, test_path, train_paths
 
     cells = all_cells(opts.methods, opts.explorations, opts.likelihoods)
+    check_open_set_options(opts)
     config = resolve_config(opts)
     train = load_databases(train_paths(opts.train, opts.objects, opts.setting))
     tests = load_databases([test_path(opts.test, opts.objects, opts.setting)])
@@ -187,7 +205,25 @@ def plan_open_set(opts: Any) -> tuple[OpenSetSpec, dict[DatabaseRef, Any]]:
     margins = tuple(sorted({*MARGINS, float(config.open_set.margin)}))
     spec = OpenSetSpec(tuple(train), test_ref, objects, known, cells, config, opts.trials,
                        opts.first_seed, opts.budget, margins)
+    spec.validate()
     return spec, {**train, **tests}
+
+
+def check_open_set_options(opts: Any) -> None:
+    """Refuse what the open-set protocol does not do, one line each, before any loading:
+    an option silently ignored would make a run look like what it is not."""
+    from haptic_drake.errors import UsageError
+    from haptic_drake.recognition.observations import hand_families
+
+    for flag, value in (("--baseline", opts.baseline), ("--pose-source", opts.pose_source),
+                        ("--truth", getattr(opts, "truth", ()))):
+        if value:
+            raise UsageError(f"{flag} does not apply with --open-set (the closed-set "
+                             "protocol's option)")
+    for method in opts.methods:
+        if hand_families(method):
+            raise UsageError(f"--methods {method} does not apply with --open-set: the reject "
+                             "option weighs contact keys only; choose PN, P or triangle")
 
 
 def run_open_set(spec: OpenSetSpec, executor: Executor | None = None, workers: int = 1,
@@ -237,6 +273,7 @@ def auroc(points: Sequence[tuple[float, float]]) -> float:
 def summarize(spec: OpenSetSpec, records: Sequence[OpenSetRecord]) -> dict[str, Any]:
     """Per cell: each left-out object's rejects, the closed set on and off, the ROC."""
     on = spec.margins.index(float(spec.config.open_set.margin))
+    order = {o: i for i, o in enumerate(spec.known)}
     cells = []
     for cell in spec.cells:
         recs = [r for r in records if r.cell == cell]
@@ -245,14 +282,13 @@ def summarize(spec: OpenSetSpec, records: Sequence[OpenSetRecord]) -> dict[str, 
         left_out = {}
         for k in spec.objects:
             rs = [r for r in loo if r.object == k]
-            named = [r.outcomes[on] for r in rs if r.outcomes[on] not in (None, "unknown")]
             left_out[k] = {
                 "rejected": _rate([r.outcomes[on] == "unknown" for r in rs]),
                 "misnamed": _rate([r.outcomes[on] not in (None, "unknown") for r in rs]),
                 "undecided": _rate([r.outcomes[on] is None for r in rs]),
                 "grasps_to_reject": _mean([r.grasps[on] for r in rs if r.outcomes[on] == "unknown"]),
-                "named_as": max(set(named), key=named.count) if named else None,
-                "named_as_off": _most([r.outcomes[-1] for r in rs]),
+                "named_as": _most([r.outcomes[on] for r in rs], order),
+                "named_as_off": _most([r.outcomes[-1] for r in rs], order),
             }
         known = {}
         for o in spec.objects:
@@ -293,9 +329,12 @@ def summarize(spec: OpenSetSpec, records: Sequence[OpenSetRecord]) -> dict[str, 
     return {"cells": cells}
 
 
-def _most(values: Sequence[Any]) -> Any:
-    vals = [v for v in values if v is not None]
-    return max(set(vals), key=vals.count) if vals else None
+def _most(values: Sequence[str | None], order: dict[str, int]) -> str | None:
+    """The object named most often (None and "unknown" aside); a tie goes to the first in
+    the known objects' order, never to a set's (string hashes differ run to run)."""
+    vals = [v for v in values if v not in (None, "unknown")]
+    return min(set(vals), key=lambda v: (-vals.count(v), order.get(v, len(order)), v),
+               default=None)
 
 
 def write_open_set(spec: OpenSetSpec, records: Sequence[OpenSetRecord], dbs: dict, out: Path,

@@ -125,3 +125,52 @@ def test_a_committed_open_set_run_is_reproduced_by_rerunning_a_slice(run):
     again = summarize(spec, run_open_set(spec, progress=False))["cells"][0]
     assert again["left_out"][k] == cell_doc["left_out"][k]
     assert again["closed_set"][k] == cell_doc["closed_set"][k]
+
+
+def _tied_spec(known: tuple[str, ...]):
+    from haptic_drake.evaluation.open_set import MARGINS, OpenSetSpec
+    from haptic_drake.evaluation.protocol import Cell, DatabaseRef
+    from haptic_drake.recognition.config import RecognitionConfig
+
+    ref = DatabaseRef("none.npz", "0" * 64)
+    return OpenSetSpec((ref,), ref, known, known, (Cell("PN", "passive", "votes"),),
+                       RecognitionConfig(), 2, 0, 5, tuple(sorted({*MARGINS, 1.0})))
+
+
+def test_a_tie_in_named_as_goes_to_the_first_known_object_not_to_a_set_order():
+    """Each left-out object is named once as one object and once as another: a tie, which
+    the known objects' order breaks, so that two runs (whatever their string hashes, their
+    worker count) write the same named_as and named_as_off."""
+    from haptic_drake.evaluation.open_set import OpenSetRecord, summarize
+
+    names = ("a_tuna", "b_mug", "c_bowl", "d_ball", "e_brick")
+    forward = _tied_spec(names)
+    cell = forward.cells[0]
+    n = len(forward.margins) + 1
+    records = []
+    for i, k in enumerate(names):
+        x, y = names[(i + 1) % 5], names[(i + 2) % 5]
+        records += [OpenSetRecord(cell, k, k, 0, (x,) * n, (3,) * n),
+                    OpenSetRecord(cell, k, k, 1, (y,) * n, (3,) * n)]
+    records += [OpenSetRecord(cell, None, o, s, (o,) * n, (2,) * n) for o in names for s in (0, 1)]
+    for known in (names, names[::-1]):
+        spec = _tied_spec(known)
+        (found,) = summarize(spec, records)["cells"]
+        for i, k in enumerate(names):
+            pair = (names[(i + 1) % 5], names[(i + 2) % 5])
+            first = min(pair, key=known.index)
+            assert found["left_out"][k]["named_as"] == first, (known, k)
+            assert found["left_out"][k]["named_as_off"] == first, (known, k)
+
+
+@pytest.mark.slow
+def test_two_runs_with_different_worker_counts_write_byte_identical_files(tmp_path):
+    """Every file but run.json (its wall time and worker count) the same, byte for byte."""
+    from haptic_drake.evaluation.open_set import reproduce_open_set
+
+    opts = Options(trials=2, test="heldout", methods=("PN",), explorations=("passive",),
+                   likelihoods=("votes",), budget=6, objects=("paper5",))
+    reproduce_open_set(opts, tmp_path / "one", workers=1, progress=False)
+    reproduce_open_set(opts, tmp_path / "two", workers=2, progress=False)
+    for name in FILES:
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name

@@ -142,3 +142,27 @@ def test_open_set_writes_its_files_and_records_the_command(tmp_path, capsys):
                  "--out", str(tmp_path / "x")]) == 2
     assert "--open-set" in capsys.readouterr().err
     assert main(["reproduce", "--open-set", "--sweep", "noise", "--out", str(tmp_path / "y")]) == 2
+
+
+OPEN_SET = ["reproduce", "--open-set", "--train", RING, "--test", "ring", "--objects", "mug",
+            "--likelihoods", "naive_bayes", "--no-progress"]
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--trials", "0"], ["--trials", ">= 1", "got 0"]),
+    (["--trials", "-3"], ["--trials", "got -3"]),
+    (["--trials", "100000000"], ["100,000,000", "at most 1,000,000"]),
+    (["--budget", "0"], ["--budget", "got 0"]),
+    (["--budget", "100001"], ["--budget", "100,000"]),
+    (["--seed", "-1"], ["--seed"]),
+    (["--baseline", "x/summary.json"], ["--baseline does not apply with --open-set"]),
+    (["--pose-source", "touch"], ["--pose-source does not apply with --open-set"]),
+    (["--methods", "PN+height"], ["--methods PN+height does not apply with --open-set"]),
+    (["--no-figures"], ["--no-figures does not apply with --open-set"]),
+])
+def test_open_set_bad_input_is_one_line_and_writes_nothing(capsys, tmp_path, extra, words):
+    """Before the checks --trials 0 wrote nan results with exit 0, and 10**8 trials ran
+    for minutes (4 GB) before the first trial."""
+    out = tmp_path / "never"
+    _bad(capsys, [*OPEN_SET, "--out", str(out), *extra], *words)
+    assert not out.exists()
