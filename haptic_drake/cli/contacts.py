@@ -32,7 +32,9 @@ def run_identify_contacts(args: argparse.Namespace) -> int:
             raise UsageError(f"--contacts and {flag} exclude each other")
     if args.exploration != "passive":
         raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
-    expected = resolve_object(args.object).ycb_id if args.object else None
+    # --truth: what a decision counts as correct for (default the --object expected)
+    expected = resolve_object(args.truth or args.object).ycb_id if (
+        getattr(args, "truth", None) or args.object) else None
     config = load_recognition_config(args.config, args.method, args.likelihood)
     from haptic_drake.recognition.observations import hand_families
 

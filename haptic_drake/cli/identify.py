@@ -30,8 +30,11 @@ examples:
   haptic-drake identify --physics --object mug --exploration active --threshold 0.95 --seed 3 --between shuffle
   haptic-drake identify --object mug --leave-out mug --reject   # an object never trained on
 
-Training defaults to the committed ring and jittered-ring databases; --replay (the grasps
-to recognise) defaults to the first training database that holds the object. --physics grasps the object live
+Training defaults to the committed ring of the approach policy (data/PAPER5_RING;
+data/YCB20_RING for an object beyond paper5); --replay (the grasps to
+recognise) defaults to the first training database that holds the object. --truth ID
+scores a run of an object the training knows by another id (a scan of the sugar box
+against the procedural one: --truth 004_sugar_box). --physics grasps the object live
 instead (1.375 s of simulated time and 1-3 s of wall time per grasp; progress on
 stderr, one line per grasp, except when --json goes to a pipe). --reject adds the
 hypothesis "unknown" (none of the known objects; docs/recognition.md, "Open set"); an
@@ -49,7 +52,7 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="Grasp one object again and again (replayed from a grasp database) "
         "until the belief over the known objects passes the threshold; print the belief "
         "after each grasp and the decision.",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     from haptic_drake.cli.catalog_option import add_catalog_option
     add_catalog_option(p)
@@ -58,6 +61,10 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "`db export` layout, or JSON lines ('-': standard input); --object is then "
                    "optional (the object you expect). docs/objects.md")
     p.add_argument("--object", required=False, help="the object in the hand (YCB id or alias)")
+    p.add_argument("--truth", metavar="ID", default=None,
+                   help="the object a decision counts as correct for (default --object; with "
+                   "--contacts the object expected): a known object the one in the hand is "
+                   "a counterpart of, e.g. 004_sugar_box for a scan of the sugar box")
     p.add_argument("--method", default=None,
                    help=f"features: {', '.join(FAMILIES)} or a '+' combination such as "
                    "PN+height (hand-state families need databases that record them; "
@@ -74,8 +81,7 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help=f"most grasps to take (default {REPLAY_BUDGET}, with --physics "
                    f"{PHYSICS_BUDGET})")
     p.add_argument("--train", type=Path, action="append", metavar="DB",
-                   help="training grasp database (repeatable; default: the committed ring "
-                   "and jittered ring)")
+                   help=f"training grasp database (repeatable; default: {_default_train()})")
     p.add_argument("--replay", type=Path, metavar="DB",
                    help="grasps to recognise (default: the first training database that "
                    "holds the object)")
@@ -207,7 +213,7 @@ def run_identify(args: argparse.Namespace) -> int:
         seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
         note=_stderr_line("note"), recognition=scenario.recognition,
         leave_out=args.leave_out or (),
-        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
     )
     if args.json:
         print(json.dumps({
@@ -216,7 +222,7 @@ def run_identify(args: argparse.Namespace) -> int:
             "likelihood": setup.config.likelihood.name, "threshold": setup.threshold,
             "seed": args.seed, "budget": args.budget,
             **decision_fields(trial, setup),
-            "correct": trial.correct, "grasps": trial.grasps,
+            "correct": trial.correct, "truth": trial.expected, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "actions": trial.actions, "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": str(setup.replay_path),
@@ -311,12 +317,13 @@ def format_trial(trial: Any, threshold: float) -> str:
         for g, u in enumerate(unknown[:len(lines) - 1], start=1):
             lines[g] += f" {u:10.4f}"
     if getattr(trial, "unknown", False):
-        verdict = "correct" if trial.correct else f"WRONG, it was {trial.object}"
+        verdict = "correct" if trial.correct else f"WRONG, it was {_it_was(trial)}"
         lines.append(f"decision: unknown after {trial.grasps} grasps "
                      f"(P(unknown) > {threshold:g}; {verdict})")
     elif trial.decided:
-        verdict = ("correct" if trial.correct else f"WRONG, it was {trial.object}"
-                   + (", which the training lacks" if trial.object not in trial.objects else ""))
+        expected = getattr(trial, "expected", trial.object)
+        verdict = ("correct" if trial.correct else f"WRONG, it was {_it_was(trial)}"
+                   + (", which the training lacks" if expected not in trial.objects else ""))
         lines.append(f"decision: {trial.decided_object} after {trial.grasps} grasps "
                      f"(belief > {threshold:g}; {verdict})")
     else:
@@ -325,6 +332,26 @@ def format_trial(trial: Any, threshold: float) -> str:
     if yaw is not None:
         lines.append(yaw)
     return "\n".join(lines)
+
+
+def _it_was(trial: Any) -> str:
+    """What was expected: the object, or the known object ``--truth`` names for it."""
+    truth = getattr(trial, "truth", None)
+    return trial.object if truth in (None, trial.object) else f"{truth} (--truth)"
+
+
+def _epilog() -> str:
+    from haptic_drake.data.defaults import PAPER5_RING, YCB20_POLICY_RING
+
+    return _EPILOG.replace("PAPER5_RING", PAPER5_RING).replace("YCB20_RING", YCB20_POLICY_RING)
+
+
+def _default_train() -> str:
+    """The default training databases, as ``haptic_drake.data.defaults`` has them."""
+    from haptic_drake.data.defaults import PAPER5_RING, YCB20_POLICY_RING
+
+    return (f"the committed ring of the approach policy, data/{PAPER5_RING}, or "
+            f"data/{YCB20_POLICY_RING} for an object beyond paper5")
 
 
 def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
@@ -356,7 +383,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
         note=_stderr_line("warning"), recognition=scenario.recognition,
         grasp_config=scenario.grasp, loop=scenario.loop, leave_out=args.leave_out or (),
-        pose_source=args.pose_source or DEFAULT_POSE_SOURCE,
+        pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
     )
     if args.json:
         print(json.dumps({
@@ -365,7 +392,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "likelihood": setup.config.likelihood.name, "threshold": setup.threshold,
             "seed": args.seed, "budget": budget,
             **decision_fields(trial, setup),
-            "correct": trial.correct, "grasps": trial.grasps,
+            "correct": trial.correct, "truth": trial.expected, "grasps": trial.grasps,
             "poses": [round(p, 6) for p in trial.poses_deg], "beliefs": trial.beliefs,
             "actions": trial.actions, "grasps_ignored": trial.grasps_ignored,
             "train": [str(p) for p in setup.train_paths], "replay": None,

@@ -40,7 +40,7 @@ def identify_from_files(
     budget: int = 500, train: Sequence[str | Path] | None = None,
     replay: str | Path | None = None, config_path: str | Path | None = None,
     note: Callable[[str], None] | None = None, recognition: RecognitionConfig | None = None,
-    leave_out: Sequence[str] = (), pose_source: str | None = None,
+    leave_out: Sequence[str] = (), pose_source: str | None = None, truth: str | None = None,
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
     input checked before any work (names list their choices). ``replay`` defaults to the
@@ -51,12 +51,15 @@ def identify_from_files(
     objects trained without (an object the training lacks is presented as unknown; the
     default replay is still the first training database that holds it).
     ``pose_source`` (``touch``/``sensor``) runs the pose belief beside the classifier
-    (:func:`~haptic_drake.diagrams.replay.make_replay`); None: none."""
+    (:func:`~haptic_drake.diagrams.replay.make_replay`); None: none. ``truth``: the
+    object a decision counts as correct for (``TrialResult.truth``; default the
+    object)."""
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import model_mismatch
 
     ycb_id = resolve_object(object_name).ycb_id
+    truth_id = truth_of(truth)
     config = load_recognition_config(config_path, method, likelihood, base=recognition)
     validate_strategy(exploration)
     if threshold is not None:  # the config's own was checked with the config
@@ -84,7 +87,12 @@ def identify_from_files(
                                     exploration, threshold, pose_source=pose_source)
     setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
                     model_mismatch=mismatch, left_out=_ids(leave_out))
-    return setup.runner.run(object_name, seed=seed, budget=budget), setup
+    return replace(setup.runner.run(object_name, seed=seed, budget=budget), truth=truth_id), setup
+
+
+def truth_of(truth: str | None) -> str | None:
+    """The YCB id of a ``--truth`` (a name the catalogue knows), checked before any work."""
+    return None if truth is None else resolve_object(truth).ycb_id
 
 
 
@@ -98,7 +106,7 @@ def identify_in_physics_from_files(
     allow_model_mismatch: bool = False, note: Callable[[str], None] | None = None,
     recognition: RecognitionConfig | None = None, grasp_config: GraspConfig | None = None,
     loop: LoopCycleConfig | None = None, leave_out: Sequence[str] = (),
-    pose_source: str | None = None,
+    pose_source: str | None = None, truth: str | None = None,
 ) -> tuple[TrialResult, PhysicsSetup]:
     """``identify --physics`` as a function: every input checked before any work.
 
@@ -111,13 +119,14 @@ def identify_in_physics_from_files(
     ``grasp_config_path``, when given, win). ``pose_source`` as for
     :func:`identify_from_files`; with ``touch`` the loop has no pose sensor, and with
     ``between="shuffle"`` the pose belief expects the object put down anew before every
-    grasp (``PoseBeliefConfig.moved`` 1)."""
+    grasp (``PoseBeliefConfig.moved`` 1). ``truth`` as there."""
     from haptic_drake.config import load_config
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.training import ModelMismatchError, model_mismatch
 
     resolve_object(object_name)
+    truth_id = truth_of(truth)
     config = load_recognition_config(config_path, method, likelihood, base=recognition)
     validate_strategy(exploration)
     if threshold is not None:  # the config's own was checked with the config
@@ -157,7 +166,7 @@ def identify_in_physics_from_files(
     setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch,
                     left_out=_ids(leave_out))
     result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
-    return result, setup
+    return replace(result, truth=truth_id), setup
 
 
 def _ids(names: Sequence[str]) -> tuple[str, ...]:

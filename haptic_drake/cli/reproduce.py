@@ -141,6 +141,11 @@ def add_reproduce_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--dump", action="store_true",
                    help="print the effective scenario as YAML and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--truth", action="append", metavar="TESTED=KNOWN", default=None,
+                   help="count a decision naming the trained object KNOWN as correct for the "
+                   "tested object TESTED (repeatable), which the training then need not "
+                   "know: a scan of the sugar box replayed against the procedural ycb20, "
+                   "--truth my_sugar_scan=004_sugar_box")
     p.add_argument("--pose-source", choices=("touch", "sensor"), default=None,
                    help="run the pose belief beside the classifier and report its yaw error; "
                    "active and infogain take the object's yaw from it (touch) or from the "
@@ -194,8 +199,22 @@ def options(args: argparse.Namespace) -> Any:
         scenario_path=str(args.scenario) if args.scenario is not None else None,
         baseline=str(args.baseline) if getattr(args, "baseline", None) else None,
         note=lambda message: print(f"haptic-drake: note: {message}", file=sys.stderr, flush=True),
-        pose_source=args.pose_source,
+        pose_source=args.pose_source, truth=_truth_pairs(getattr(args, "truth", None)),
     )
+
+
+def _truth_pairs(values: list[str] | None) -> tuple[tuple[str, str], ...]:
+    """``--truth TESTED=KNOWN`` as pairs (the names are resolved with the databases)."""
+    from haptic_drake.errors import UsageError
+
+    pairs = []
+    for v in values or ():
+        tested, sep, known = v.partition("=")
+        if not sep or not tested.strip() or not known.strip():
+            raise UsageError(f"--truth takes TESTED=KNOWN (e.g. my_sugar_scan=004_sugar_box), "
+                             f"got {v!r}")
+        pairs.append((tested.strip(), known.strip()))
+    return tuple(pairs)
 
 
 def _scenario(args: argparse.Namespace) -> Any:

@@ -48,6 +48,10 @@ class TrialResult:
     object_yaw_deg: float | None = None
     """The object's true yaw at the last grasp (deg; from the replay or the plant), for
     the yaw error; never seen by the robot."""
+    truth: str | None = None
+    """The object a decision counts as correct for when it is not ``object`` itself (a
+    scan of the sugar box replayed against the procedural one: ``004_sugar_box``; the
+    ``--truth`` of ``identify``); None: ``object``. Scoring only: the run never sees it."""
 
     @property
     def decided(self) -> bool:
@@ -64,11 +68,16 @@ class TrialResult:
         return self.objects[self.decision] if self.decision >= 0 else None
 
     @property
+    def expected(self) -> str:
+        """What a correct decision names: ``truth`` if given, else the object grasped."""
+        return self.truth or self.object
+
+    @property
     def correct(self) -> bool:
-        """The object named, or "unknown" for an object the training lacks."""
+        """The expected object named, or "unknown" for one the training lacks."""
         if self.unknown:
-            return self.object not in self.objects
-        return self.decided_object == self.object
+            return self.expected not in self.objects
+        return self.decided_object == self.expected
 
     @property
     def yaw_error_deg(self) -> float | None:

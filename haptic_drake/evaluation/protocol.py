@@ -124,6 +124,10 @@ class ProtocolSpec:
     """``touch``/``sensor``: run the pose belief beside the classifier (its yaw error is
     recorded) and take the active strategies' object yaw from it (touch) or from the
     recording (sensor); None: no pose belief (the sensor's yaw, as before)."""
+    truth: tuple[tuple[str, str], ...] = ()
+    """(tested object, known object) pairs: a decision naming the known object counts as
+    correct for the tested one (``--truth``: a scan replayed against the procedural
+    object it is a counterpart of)."""
 
     def config(self, cell: Cell) -> RecognitionConfig:
         """The base config with the cell's method and likelihood, stopping at the top beta."""
@@ -148,6 +152,12 @@ class ProtocolSpec:
             raise UsageError(f"thresholds must be increasing, distinct and in (0, 1), got {ts}")
         if not self.objects or not self.cells:
             raise UsageError("need at least one object and one cell")
+        for tested, known in self.truth:
+            if tested not in self.objects:
+                raise UsageError(f"--truth {tested}={known}: {tested} is not tested")
+            if known not in self.known:
+                raise UsageError(f"--truth {tested}={known}: the training databases do not "
+                                 f"know {known}")
         for cell in self.cells:
             self.config(cell).validate()
         if self.budget > MAX_BUDGET:
@@ -299,7 +309,8 @@ def resolve_objects_in(
     names: Sequence[str] | None, test_db: Any, known: Sequence[str],
 ) -> tuple[str, ...]:
     """Objects to test: the names given (ids, aliases or set names such as ``paper5``),
-    else every object of the test set."""
+    else every object of the test set; each one the training knows (``known``: the
+    trained objects, and those a ``--truth`` maps to one)."""
     ids = list(test_db.objects) if not names else [o.ycb_id for o in resolve_objects(list(names))]
     missing = [o for o in ids if o not in test_db.objects]
     if missing:

@@ -70,6 +70,9 @@ class Options:
     note: Callable[[str], None] | None = field(default=None, compare=False)
     """Gets one line when the databases were made with other model files than the
     installed ones (the run goes on: it replays recorded grasps)."""
+    truth: tuple[tuple[str, str], ...] = ()
+    """``--truth TESTED=KNOWN`` pairs (names as given): a decision naming KNOWN counts as
+    correct for TESTED (:attr:`ProtocolSpec.truth`)."""
     baseline: str | None = field(default=None, compare=False)
     """An earlier run's summary.json: the run then writes ``baseline_comparison.csv``
     (:mod:`haptic_drake.evaluation.compare`) beside its own tables; no number of the run
@@ -133,15 +136,29 @@ def plan(opts: Options) -> tuple[ProtocolSpec, dict[DatabaseRef, Any]]:
     check_cells_runnable(cells, train_dbs)
     check_hand_fields(cells, [(ref.path, db) for ref, db in {**train, **tests}.items()])
     known = training_objects(train_dbs)
-    objects = resolve_objects_in(opts.objects, test_db, known)
+    truth = resolve_truth(opts.truth)
+    objects = resolve_objects_in(opts.objects, test_db, (*known, *(t for t, _ in truth)))
     spec = ProtocolSpec(tuple(train), test_ref, objects, known, cells, config, opts.trials,
                         opts.first_seed, opts.budget, tuple(opts.thresholds),
-                        pose_source=opts.pose_source)
+                        pose_source=opts.pose_source, truth=truth)
     spec.validate()
     mismatch = model_mismatch((ref.path, db) for ref, db in {**train, **tests}.items())
     if mismatch is not None and opts.note is not None:
         opts.note(f"{mismatch}; replaying the recorded grasps as they are")
     return spec, {**train, **tests}
+
+
+def resolve_truth(pairs: Sequence[tuple[str, str]]) -> tuple[tuple[str, str], ...]:
+    """``--truth`` pairs as YCB ids (each name checked), one per tested object."""
+    from haptic_drake.catalog import resolve_object
+
+    out = {}
+    for tested, known in pairs:
+        t = resolve_object(tested).ycb_id
+        if t in out:
+            raise UsageError(f"--truth names {t} twice")
+        out[t] = resolve_object(known).ycb_id
+    return tuple(out.items())
 
 
 def run_file_names() -> frozenset[str]:
@@ -220,6 +237,7 @@ def canonical_command(opts: Options) -> str:
         parts.append(f"--seed {opts.first_seed}")
     if opts.pose_source is not None:
         parts.append(f"--pose-source {opts.pose_source}")
+    parts += [f"--truth {t}={k}" for t, k in opts.truth]
     return " ".join(parts)
 
 

@@ -30,11 +30,14 @@ def grasp_stats(grasps: Sequence[int]) -> dict[str, float]:
             "median": float(np.median(g))}
 
 
-def threshold_stats(records: Sequence[TrialRecord], index: int, budget: int) -> dict[str, Any]:
-    """Grasps and outcome at threshold ``index`` over some trials."""
+def threshold_stats(records: Sequence[TrialRecord], index: int, budget: int,
+                    truth: dict[str, str] | None = None) -> dict[str, Any]:
+    """Grasps and outcome at threshold ``index`` over some trials; a decision is correct
+    when it names the object, or the known object ``truth`` maps it to (``--truth``)."""
+    truth = truth or {}
     crossing = np.array([r.crossings[index] for r in records])
     decided = crossing > 0
-    correct = np.array([r.decisions[index] == r.object for r in records])
+    correct = np.array([r.decisions[index] == truth.get(r.object, r.object) for r in records])
     wrong = int(np.count_nonzero(decided & ~correct))
     outs = int(np.count_nonzero(~decided))
     n = len(records)
@@ -67,7 +70,8 @@ def trials_digest(records: Sequence[TrialRecord]) -> str:
 
 
 def cell_summary(records: Sequence[TrialRecord], objects: Sequence[str], known: Sequence[str],
-                 thresholds: Sequence[float], budget: int) -> dict[str, Any]:
+                 thresholds: Sequence[float], budget: int,
+                 truth: dict[str, str] | None = None) -> dict[str, Any]:
     """Every figure of one cell: per object and over all, at every threshold; and, when
     any trial had them, per object the grasps with fewer than two fingers
     (``grasps_ignored``) and the grasps taken with each action (``grasps_per_action``,
@@ -76,7 +80,8 @@ def cell_summary(records: Sequence[TrialRecord], objects: Sequence[str], known: 
     by_object = {o: [r for r in records if r.object == o] for o in objects}
 
     def per_beta(recs: Sequence[TrialRecord]) -> dict[str, Any]:
-        return {beta_key(b): threshold_stats(recs, i, budget) for i, b in enumerate(thresholds)}
+        return {beta_key(b): threshold_stats(recs, i, budget, truth)
+                for i, b in enumerate(thresholds)}
 
     out = {
         "per_object": {o: per_beta(recs) for o, recs in by_object.items()},
@@ -105,12 +110,12 @@ def beta_key(beta: float) -> str:
 
 def summarize_cells(records: Sequence[TrialRecord], cells: Sequence[Cell],
                     objects: Sequence[str], known: Sequence[str], thresholds: Sequence[float],
-                    budget: int) -> list[dict[str, Any]]:
+                    budget: int, truth: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """One entry per cell, in the given order."""
     out = []
     for cell in cells:
         recs = [r for r in records if r.cell == cell]
         out.append({"method": cell.method, "exploration": cell.exploration,
                     "likelihood": cell.likelihood, "label": cell.label,
-                    **cell_summary(recs, objects, known, thresholds, budget)})
+                    **cell_summary(recs, objects, known, thresholds, budget, truth)})
     return out

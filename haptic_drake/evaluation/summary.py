@@ -68,6 +68,8 @@ def protocol_entry(spec: ProtocolSpec, dbs: dict[DatabaseRef, Any] | None = None
         "thresholds": list(spec.thresholds),
         "base_config_yaml": yaml_dump_typed(spec.base_config),
         "cell_configs_yaml": {c.label: yaml_dump_typed(spec.config(c)) for c in spec.cells},
+        # --truth only: a run without it keeps the summary it always had
+        **({"truth": dict(spec.truth)} if spec.truth else {}),
     }
 
 
@@ -90,7 +92,7 @@ def build_summary(result: ProtocolResult, dbs: dict[DatabaseRef, Any] | None = N
         "versions": versions(),
         "protocol": protocol_entry(spec, dbs),
         "cells": summarize_cells(result.records, spec.cells, spec.objects, spec.known,
-                                 spec.thresholds, spec.budget),
+                                 spec.thresholds, spec.budget, dict(spec.truth)),
         **pose_entry(result),
     }
 

@@ -113,7 +113,7 @@ def run_points(base: ProtocolSpec, points: Sequence[SweepPoint], executor: Execu
                          "position_mm": noise.position_mm, "normal_deg": noise.normal_deg,
                          "method": cell.method, "exploration": cell.exploration,
                          "likelihood": cell.likelihood,
-                         **threshold_stats(recs, top, base.budget)})
+                         **threshold_stats(recs, top, base.budget, dict(base.truth))})
     return rows
 
 
