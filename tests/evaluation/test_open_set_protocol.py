@@ -174,3 +174,31 @@ def test_two_runs_with_different_worker_counts_write_byte_identical_files(tmp_pa
     reproduce_open_set(opts, tmp_path / "two", workers=2, progress=False)
     for name in FILES:
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name
+
+
+@pytest.mark.slow
+def test_the_foam_brick_tie_of_the_readme_run_goes_to_the_racquetball():
+    """The README's command, left-out foam brick (votes): with the option off it is named
+    as the racquetball and as the cup equally often, and two runs once wrote one or the
+    other; the racquetball comes first among the known objects, so it is written."""
+    from collections import Counter
+
+    from pydrake.common.yaml import yaml_load_typed
+
+    from haptic_drake.data.defaults import data_dir
+    from haptic_drake.evaluation.open_set import OpenSetSpec, summarize
+    from haptic_drake.evaluation.protocol import Cell, DatabaseRef
+    from haptic_drake.recognition.config import RecognitionConfig
+
+    doc = json.loads((RESULTS / "open_set_policy_ycb20_heldout" / "open_set.json").read_text())
+    p = doc["protocol"]
+    ref = lambda e: DatabaseRef(str(data_dir() / e["name"]), e["sha256"])  # noqa: E731
+    spec = OpenSetSpec((ref(p["train"][0]),), ref(p["test"]), ("061_foam_brick",),
+                       tuple(p["known_objects"]), (Cell("PN", "passive", "votes"),),
+                       yaml_load_typed(schema=RecognitionConfig, data=p["config_yaml"]),
+                       p["trials_per_object"], p["seeds"][0], p["budget"], tuple(p["margins"]))
+    records = run_open_set(spec, progress=False)
+    named = Counter(r.outcomes[-1] for r in records if r.left_out == "061_foam_brick")
+    assert named["057_racquetball"] == named["065-a_cups"] == max(named.values())
+    (cell,) = summarize(spec, records)["cells"]
+    assert cell["left_out"]["061_foam_brick"]["named_as_off"] == "057_racquetball"
