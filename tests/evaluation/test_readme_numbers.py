@@ -217,6 +217,21 @@ def test_each_open_set_run_is_of_the_setting_the_readme_says(setting, objects):
     assert ("--objects ycb20" in doc["command"]) == (objects == "ycb20")
 
 
+RESULT_RUNS = ("ring_default", "ring_paper_noise", "heldout_default", "heldout_paper_noise",
+               "ycb20_heldout_default", "ycb20_heldout_3mm_10deg", "ycb20_heldout_paper_noise")
+
+
+@pytest.mark.parametrize("run", RESULT_RUNS)
+def test_the_results_runs_are_of_the_paper_setting_the_readme_names(run):
+    """The Results section says "in the paper setting": its runs trained on those files."""
+    from haptic_drake.data.defaults import train_paths_for
+
+    protocol = _doc(run)["protocol"]
+    objects = ["ycb20"] if run.startswith("ycb20") else []
+    assert [e["name"] for e in protocol["train"]] == [
+        p.name for p in train_paths_for(objects, "paper")]
+
+
 def _section(text: str, start: str, end: str) -> str:
     i = text.index(start)
     return " ".join(text[i:text.index(end, i)].split())
