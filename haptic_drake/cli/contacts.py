@@ -46,7 +46,9 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int
 
     _check_flags(args)
     config = (scenario if scenario is not None else effective_scenario(args)).recognition
-    expected = resolve_object(args.object).ycb_id if args.object else None
+    # --truth: what a decision counts as correct for (default the --object expected)
+    truth = getattr(args, "truth", None) or args.object
+    expected = resolve_object(truth).ycb_id if truth else None
     if hand_families(config.features.method):
         raise UsageError(f"--contacts: measured contacts carry no hand reading, so method "
                          f"{config.features.method} cannot be used; choose PN, P or triangle")
