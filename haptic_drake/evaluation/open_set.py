@@ -213,17 +213,12 @@ def check_open_set_options(opts: Any) -> None:
     """Refuse what the open-set protocol does not do, one line each, before any loading:
     an option silently ignored would make a run look like what it is not."""
     from haptic_drake.errors import UsageError
-    from haptic_drake.recognition.observations import hand_families
 
     for flag, value in (("--baseline", opts.baseline), ("--pose-source", opts.pose_source),
                         ("--truth", getattr(opts, "truth", ()))):
         if value:
             raise UsageError(f"{flag} does not apply with --open-set (the closed-set "
                              "protocol's option)")
-    for method in opts.methods:
-        if hand_families(method):
-            raise UsageError(f"--methods {method} does not apply with --open-set: the reject "
-                             "option weighs contact keys only; choose PN, P or triangle")
 
 
 def run_open_set(spec: OpenSetSpec, executor: Executor | None = None, workers: int = 1,

@@ -157,7 +157,6 @@ OPEN_SET = ["reproduce", "--open-set", "--train", RING, "--test", "ring", "--obj
     (["--seed", "-1"], ["--seed"]),
     (["--baseline", "x/summary.json"], ["--baseline does not apply with --open-set"]),
     (["--pose-source", "touch"], ["--pose-source does not apply with --open-set"]),
-    (["--methods", "PN+height"], ["--methods PN+height does not apply with --open-set"]),
     (["--no-figures"], ["--no-figures does not apply with --open-set"]),
 ])
 def test_open_set_bad_input_is_one_line_and_writes_nothing(capsys, tmp_path, extra, words):
@@ -166,3 +165,16 @@ def test_open_set_bad_input_is_one_line_and_writes_nothing(capsys, tmp_path, ext
     out = tmp_path / "never"
     _bad(capsys, [*OPEN_SET, "--out", str(out), *extra], *words)
     assert not out.exists()
+
+
+def test_the_open_set_protocol_runs_with_hand_state_families(tmp_path, capsys):
+    """Each family has its own background (recognition/open_set), so the leave-one-out
+    protocol takes hand-state methods: the paper's five, held out, naive Bayes."""
+    out = tmp_path / "hand"
+    assert main(["reproduce", "--open-set", "--methods", "PN+height+joints", "--test", "heldout",
+                 "--likelihoods", "naive_bayes", "--trials", "3", "--no-progress",
+                 "--out", str(out)]) == 0
+    (cell,) = json.loads((out / "open_set.json").read_text())["cells"]
+    assert cell["label"] == "PN+height+joints+passive+naive_bayes"
+    assert cell["totals"]["known_rejected_on"] == 0.0  # was most of them: the whole table's background
+    assert cell["totals"]["left_out_rejected"] >= 0.6
