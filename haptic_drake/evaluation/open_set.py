@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from haptic_drake.evaluation.protocol import Cell, DatabaseRef, all_cells
+from haptic_drake.evaluation.run import OPEN_SET_FILES
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.recognition.open_set import UNKNOWN, open_set_decision, unknown_probability
 
@@ -34,8 +35,7 @@ OPEN_SET_TRIALS = 25
 two workers)."""
 OPEN_SET_BUDGET = 60
 """Grasps before a trial is undecided, when ``--budget`` is not given."""
-FILES = ("open_set.json", "open_set_left_out.csv", "open_set_closed.csv", "open_set_roc.csv",
-         "open_set_roc.png")
+FILES = OPEN_SET_FILES
 """What an open-set run writes into ``--out`` (with run.json)."""
 
 

@@ -36,6 +36,11 @@ from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.fileio import atomic_write_text, folder_written_whole
 from haptic_drake.recognition.config import LIKELIHOODS, METHODS, RecognitionConfig
 
+OPEN_SET_FILES = ("open_set.json", "open_set_left_out.csv", "open_set_closed.csv",
+                  "open_set_roc.csv", "open_set_roc.png")
+"""What ``reproduce --open-set`` writes into ``--out`` beside run.json
+(:mod:`haptic_drake.evaluation.open_set`, which imports this module: named here)."""
+
 TEST_SETS = ("ring", "heldout")
 """``--test`` names of the committed databases (anything else is a path); which files they
 name depends on the objects (``paper5`` or ``ycb20``, :mod:`haptic_drake.data.defaults`)."""
@@ -164,7 +169,6 @@ def resolve_truth(pairs: Sequence[tuple[str, str]]) -> tuple[tuple[str, str], ..
 def run_file_names() -> frozenset[str]:
     """Every file a protocol run or a sweep writes into ``--out``: the only files a
     folder may hold for ``reproduce`` to replace it."""
-    from haptic_drake.evaluation.open_set import FILES as OPEN_SET_FILES
     from haptic_drake.evaluation.plots import FIGURES
     from haptic_drake.evaluation.report import PAPER_TABLES
     from haptic_drake.evaluation.sweeps import SWEEPS
