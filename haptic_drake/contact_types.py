@@ -141,3 +141,11 @@ class GraspOutcome:
     action_index: int | None = None
     """Index of the grasp action in the sweep's action set; None: no action set (a
     database then has no ``action_index`` field: every row is action 0)."""
+
+
+def validate_yaw(yaw_deg: float) -> float:
+    """A hand yaw in [0, 360) deg (ValueError otherwise): how every reader of a yaw, from
+    ``grasp --yaw-deg`` to a measured-contacts file, takes it."""
+    if not (math.isfinite(yaw_deg) and 0.0 <= yaw_deg < 360.0):
+        raise ValueError(f"yaw {yaw_deg!r} deg is out of range: the hand yaw must be in [0, 360)")
+    return float(yaw_deg)

@@ -39,7 +39,8 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int
     from haptic_drake.cli.identify_files import _leave_out
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
-    from haptic_drake.data.measured import identify_measured, read_contacts, resolve_actions
+    from haptic_drake.data.measured import read_contacts, resolve_actions
+    from haptic_drake.diagrams.measured import identify_measured
     from haptic_drake.recognition.observations import hand_families
     from haptic_drake.recognition.open_set import decision_name
     from haptic_drake.recognition.recognizer import Recognizer

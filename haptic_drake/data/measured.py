@@ -1,9 +1,10 @@
 """Measured contacts from a real hand: a file of grasps fed to the same PPFClassifier.
 
 A user with a real Barrett hand has contacts, not a simulator. This module reads them and
-plays them, grasp after grasp, into a Drake diagram (:class:`MeasuredContactSource` ->
-:class:`~haptic_drake.recognition.classifier.PPFClassifier`), so that ``identify
---contacts FILE`` gives the belief after each grasp and the decision.
+plays them, grasp after grasp, from :class:`MeasuredContactSource` (into the
+:class:`~haptic_drake.recognition.classifier.PPFClassifier` of
+:func:`haptic_drake.diagrams.measured.identify_measured`), so that ``identify --contacts
+FILE`` gives the belief after each grasp and the decision.
 
 Two formats, both in the palm frame P (metres; the normal is the object's outward
 surface normal, a unit vector):
@@ -40,7 +41,7 @@ import io
 import json
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
@@ -49,7 +50,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 from haptic_drake.assets import barrett
-from haptic_drake.contact_types import FINGER_NAMES, FingerContacts
+from haptic_drake.contact_types import FINGER_NAMES, FingerContacts, validate_yaw
 from haptic_drake.errors import HapticDrakeError
 
 REQUIRED_COLUMNS = ("pose_index", "finger", "valid", "px", "py", "pz", "nx", "ny", "nz")
@@ -109,8 +110,6 @@ def _number(text: str, where: str, name: str) -> float:
 
 def _yaw(value: float, where: str, name: str = "yaw_deg") -> float:
     """A hand yaw in [0, 360) deg, as ``grasp --yaw-deg`` takes it."""
-    from haptic_drake.sim.grasp import validate_yaw
-
     try:
         return validate_yaw(value)
     except ValueError as err:
@@ -317,7 +316,7 @@ def read_contacts(path: str | Path) -> list[MeasuredGrasp]:
 def training_actions(dbs: Iterable[Any]) -> dict[int, str | None]:
     """The actions of the training databases: index -> name (None where no database
     names it), every index some database has rows of or names."""
-    from haptic_drake.recognition.observations import row_actions
+    from haptic_drake.data.rows import row_actions
 
     found: dict[int, str | None] = {}
     for db in dbs:
@@ -417,59 +416,3 @@ class MeasuredContactSource(LeafSystem):
         c = self._grasps[k - 1].contacts
         output.set_value(FingerContacts(c.position.copy(), c.normal.copy(), c.force.copy(),
                                         c.valid.copy()))
-
-
-@dataclass
-class MeasuredResult:
-    """The belief after each measured grasp and the decision."""
-
-    objects: tuple[str, ...]
-    decision: int
-    grasps: int
-    beliefs: list[list[float]] = field(default_factory=list)
-    labels: list[str] = field(default_factory=list)
-    unknown_beliefs: list[float] = field(default_factory=list)
-    """P(unknown) after each grasp (0 without the reject option)."""
-    actions: list[int] = field(default_factory=list)
-    """The action index of each grasp played."""
-
-    @property
-    def decided_object(self) -> str | None:
-        return self.objects[self.decision] if self.decision >= 0 else None
-
-
-def identify_measured(recognizer: Any, grasps: list[MeasuredGrasp], threshold: float | None = None,
-                      seed: int = 0) -> MeasuredResult:
-    """Run measured grasps through MeasuredContactSource -> PPFClassifier in one diagram
-    (each grasp's contacts and action) until a belief passes the threshold, "unknown"
-    does (the reject option), or the grasps run out."""
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-
-    from haptic_drake.recognition.classifier import PPFClassifier
-
-    period = 1.0
-    builder = DiagramBuilder()
-    source = builder.AddNamedSystem("measured_contacts", MeasuredContactSource(grasps, period, period / 4))
-    classifier = builder.AddNamedSystem(
-        "ppf_classifier", PPFClassifier(recognizer, threshold, poll_period=period, poll_offset=period / 2))
-    for port in ("contacts", "grasp_count"):
-        builder.Connect(source.GetOutputPort(port), classifier.GetInputPort(port))
-    builder.Connect(source.GetOutputPort("action"), classifier.GetInputPort("grasp_action"))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    root = simulator.get_mutable_context()
-    classifier.set_seed(classifier.GetMyMutableContextFromRoot(root), seed)
-    result = MeasuredResult(objects=classifier.objects, decision=-1, grasps=0)
-    for k in range(1, len(grasps) + 1):
-        simulator.AdvanceTo(k * period)
-        ctx = classifier.GetMyContextFromRoot(root)
-        result.beliefs.append(classifier.belief(ctx).tolist())
-        result.unknown_beliefs.append(float(classifier.unknown_belief(ctx)))
-        result.labels.append(grasps[k - 1].label)
-        result.actions.append(grasps[k - 1].action)
-        result.grasps = classifier.grasps_used(ctx)
-        result.decision = classifier.decision(ctx)
-        if result.decision != -1:  # an object, or "unknown" (-2, the reject option)
-            break
-    return result

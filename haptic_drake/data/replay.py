@@ -24,7 +24,7 @@ from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 from haptic_drake.catalog import resolve_object
 from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import HapticDrakeError
-from haptic_drake.recognition.observations import reading_of_row, row_actions
+from haptic_drake.data.rows import reading_of_row, row_actions
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:

@@ -15,6 +15,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from haptic_drake.data import provenance
+from haptic_drake.data.digest import database_digest
 from haptic_drake.errors import HapticDrakeError
 
 
@@ -33,8 +34,6 @@ def training_order(dbs: Sequence[Any]) -> list[Any]:
     fixes each database's noise stream and the objects' order, so ``--train A --train B``
     and ``--train B --train A`` train the same tables (and the committed ring + jittered
     ring keep their order: ring first)."""
-    from haptic_drake.recognition.tables import database_digest  # imports pydrake; keep lazy
-
     keyed = [((-len(db.objects), not is_ring(db), database_digest([db])), i, db)
              for i, db in enumerate(dbs)]
     return [db for _, _, db in sorted(keyed, key=lambda k: (k[0], k[1]))]

@@ -4,16 +4,16 @@ The fields are optional in a database (``action_index``, ``palm_height``,
 ``finger_joints``, ``palm_contact``; see ``docs/database.md``): a file without
 ``action_index`` has every row at action 0, and a file without the hand-state fields
 cannot train or test a method that needs them (:func:`require_fields` says which field of
-which database is missing). Pure numpy; works on any object with those attributes.
+which database is missing). Pure numpy; works on any object with those attributes. What a row holds (its action, its
+hand reading) is read by :mod:`haptic_drake.data.rows` (re-exported here).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 
-from haptic_drake.contact_types import HandReading
+from haptic_drake.data.rows import action_names, hand_arrays, reading_of_row, row_actions  # noqa: F401
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.recognition.config import HAND_FAMILIES, method_families
 
@@ -57,37 +57,3 @@ def require_fields(db: Any, method: str, name: str | None = None) -> None:
             f"hand-state fields existed): method {method} needs it; re-collect the database "
             "with `haptic-drake collect`, or choose a method of contact families only "
             "(PN, P, triangle)")
-
-
-def row_actions(db: Any) -> np.ndarray:
-    """``(n,)`` int64 action index of every row (all 0 without ``action_index``)."""
-    actions = getattr(db, "action_index", None)
-    n = int(np.asarray(db.object_index).shape[0])
-    return np.zeros(n, dtype=np.int64) if actions is None else np.asarray(actions, np.int64)
-
-
-def action_names(db: Any) -> list[str]:
-    """The action names of a database in index order (metadata ``actions``; absent: one
-    action, named by the pose set)."""
-    names = db.metadata.get("actions")
-    if names:
-        return [str(a) for a in names]
-    count = int(row_actions(db).max()) + 1 if len(row_actions(db)) else 1
-    base = str(db.metadata.get("pose_set", "default"))
-    return [base] if count == 1 else [f"action {a}" for a in range(count)]
-
-
-def hand_arrays(db: Any, rows: np.ndarray | slice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(palm_height (r,), finger_joints (r, 3, 2), palm_contact (r,))`` of some rows;
-    an absent field reads as unknown (NaN, NaN, False)."""
-    n = np.asarray(db.object_index)[rows].shape[0]
-    h, j, c = (getattr(db, f, None) for f in HAND_FIELDS.values())
-    return (np.full(n, np.nan) if h is None else np.asarray(h, dtype=float)[rows],
-            np.full((n, 3, 2), np.nan) if j is None else np.asarray(j, dtype=float)[rows],
-            np.zeros(n, dtype=bool) if c is None else np.asarray(c, dtype=bool)[rows])
-
-
-def reading_of_row(db: Any, row: int) -> HandReading:
-    """Row ``row``'s hand reading (unknown where the database has no such field)."""
-    h, j, c = hand_arrays(db, np.array([row]))
-    return HandReading(float(h[0]), j[0].copy(), bool(c[0]))

@@ -12,7 +12,6 @@ configs than the caller asks for, naming what differs.
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
@@ -25,6 +24,7 @@ from typing import Any
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from haptic_drake.data.digest import database_digest  # noqa: F401 (also its old home)
 from haptic_drake.errors import HapticDrakeError
 from haptic_drake.fileio import atomic_write
 from haptic_drake.recognition.config import (
@@ -119,23 +119,6 @@ class KeyTable:
         votes = self.lookup(keys).sum(axis=0)
         weights = self.vote_weights
         return votes if weights is None else votes * weights
-
-
-def database_digest(dbs: Sequence[Any]) -> str:
-    """SHA-256 of what a table is built from: objects, poses and contacts of databases."""
-    h = hashlib.sha256()
-    for db in dbs:
-        h.update(json.dumps(list(db.objects)).encode())
-        for name in ("object_index", "yaw_deg", "object_dx", "object_dy", "object_yaw_deg",
-                     "position", "normal", "valid"):
-            h.update(np.ascontiguousarray(getattr(db, name)).tobytes())
-        # The optional fields count only where present: an older file keeps its digest.
-        for name in ("action_index", "palm_height", "finger_joints", "palm_contact"):
-            value = getattr(db, name, None)
-            if value is not None:
-                h.update(name.encode())
-                h.update(np.ascontiguousarray(value).tobytes())
-    return h.hexdigest()
 
 
 def object_rng(seed: int, object_id: str, part: int = 0) -> np.random.Generator:

@@ -37,6 +37,7 @@ from haptic_drake.contact_types import (
     GraspOutcome,
     GraspPose,
     HandReading,
+    validate_yaw,  # noqa: F401 (re-exported: its old home)
 )
 from haptic_drake.failures import is_simulation_failure
 from haptic_drake.sim.contacts import ContactExtractor
@@ -275,12 +276,6 @@ def initialize_grasp(parts: GraspDiagram, context: Context, pose: GraspPose,
         parts.driver.set_motor(parts.driver.GetMyMutableContextFromRoot(context),
                                np.array([0.0, 0.0, 0.0, spread]))
     sequencer.start_cycle(seq_context, 0.0, yaw, offset, k)
-
-
-def validate_yaw(yaw_deg: float) -> float:
-    if not (math.isfinite(yaw_deg) and 0.0 <= yaw_deg < 360.0):
-        raise ValueError(f"yaw {yaw_deg!r} deg is out of range: the hand yaw must be in [0, 360)")
-    return float(yaw_deg)
 
 
 class GraspRunner:
