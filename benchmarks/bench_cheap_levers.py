@@ -14,9 +14,9 @@ Then, per object (``--costs``): the diagram build time (a ``GraspRunner``: once 
 per worker in a sweep), and what one grasp spends outside the physics: the Context reset
 and ``Simulator.Initialize`` (timed alone, 20 times).
 
-    python benchmarks/bench_cheap_levers.py                              # ycb20, yaws 0,120,240
-    python benchmarks/bench_cheap_levers.py --objects mug,foam_brick --yaws 0 --variants today,step256
-    python benchmarks/bench_cheap_levers.py --list
+    python -m benchmarks.bench_cheap_levers                              # ycb20, yaws 0,120,240
+    python -m benchmarks.bench_cheap_levers --objects mug,foam_brick --yaws 0 --variants today,step256
+    python -m benchmarks.bench_cheap_levers --list
 
 Run from the repository root. Prints Markdown tables (copied into benchmarks/README.md
 with the machine, date and load).
@@ -31,10 +31,8 @@ import os
 import platform
 import random
 import statistics
-import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
@@ -43,11 +41,10 @@ from haptic_drake.config import GraspConfig, SettleConfig
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences, on_surface
 
-from bench_physics_levers import Cell, interleaved_cells  # noqa: E402
-from bench_physics_levers import _combined as _both  # noqa: E402  (benchmarks/ is on the path)
+from benchmarks.bench_physics_levers import Cell, interleaved_cells
+from benchmarks.bench_physics_levers import _combined as _both
 
 
 def _rigid_table(c: GraspConfig) -> None:

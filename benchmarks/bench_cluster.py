@@ -10,8 +10,8 @@ tests' tests/support/cluster.py) and measures, against the same work in this pro
 - ``reproduce``: the evaluation protocol on a synthetic 4-object ring (one task per
   training group).
 
-    python benchmarks/bench_cluster.py
-    python benchmarks/bench_cluster.py --workers 1,2 --tasks 400 --grasps 16
+    python -m benchmarks.bench_cluster
+    python -m benchmarks.bench_cluster --workers 1,2 --tasks 400 --grasps 16
 
 Run from the repository root. Prints a Markdown table (docs/scaling.md).
 """
@@ -23,17 +23,15 @@ import contextlib
 import io
 import os
 import platform
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from haptic_drake.cli import main as cli  # noqa: E402
-from haptic_drake.data import collect  # noqa: E402
-from tests.support.cluster import real_cluster  # noqa: E402
-from tests.support.synthetic import synthetic_grasp  # noqa: E402
+from haptic_drake.cli import main as cli
+from haptic_drake.data import collect
+from tests.support.cluster import real_cluster
+from tests.support.synthetic import synthetic_grasp
 
 SYNTHETIC = "tests.support.synthetic:synthetic_grasp"
 

@@ -4,10 +4,10 @@ contact moves the contacts from the hydroelastic ones, the share of contacts on 
 object's surface (the rules of tests/support/surface.py), and (optionally) the contact
 change when the plant step is halved.
 
-    python benchmarks/bench_grasp.py                          # all objects, 8 yaws
-    python benchmarks/bench_grasp.py --objects mug --yaws 0,90 --step-halved
+    python -m benchmarks.bench_grasp                          # all objects, 8 yaws
+    python -m benchmarks.bench_grasp --objects mug --yaws 0,90 --step-halved
 
-Run from the repository root (it uses the tests' surface check).
+Run from the repository root, as a module (it uses the tests' surface check).
 
 Prints a Markdown table (copied into benchmarks/README.md with the machine and date).
 """
@@ -18,9 +18,7 @@ import argparse
 import importlib.metadata
 import platform
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -29,7 +27,6 @@ from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import GraspOutcome, GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences, on_surface
 
 HYDROELASTIC = GraspConfig().scene.plant.contact_model

@@ -13,12 +13,12 @@ variant starts from; ``today`` is the current defaults: feet on the compliant ta
 The variants' grasps are interleaved (yaw by yaw, in an order shuffled with ``--seed``)
 so that every variant sees the same machine load; the step-halved reruns are not timed.
 
-    python benchmarks/bench_physics_levers.py                       # DEFAULT_VARIANTS, 5 objects, 8 yaws
-    python benchmarks/bench_physics_levers.py --variants default,feet --objects mug --yaws 0,90
-    python benchmarks/bench_physics_levers.py --variants default,today --objects ycb20 --yaws 0,90,180,270 --no-halved
-    python benchmarks/bench_physics_levers.py --list
+    python -m benchmarks.bench_physics_levers                       # DEFAULT_VARIANTS, 5 objects, 8 yaws
+    python -m benchmarks.bench_physics_levers --variants default,feet --objects mug --yaws 0,90
+    python -m benchmarks.bench_physics_levers --variants default,today --objects ycb20 --yaws 0,90,180,270 --no-halved
+    python -m benchmarks.bench_physics_levers --list
 
-Run from the repository root (it uses the tests' surface check). Prints Markdown tables
+Run from the repository root, as a module (it uses the tests' surface check). Prints Markdown tables
 (copied into benchmarks/README.md with the machine, date and load).
 """
 
@@ -31,11 +31,9 @@ import os
 import platform
 import random
 import statistics
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -44,7 +42,6 @@ from haptic_drake.config import FeetConfig, GraspConfig
 from haptic_drake.contact_types import GraspOutcome, GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences, on_surface
 
 

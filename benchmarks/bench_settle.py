@@ -7,10 +7,10 @@ hand's joints and the finger forces have come to rest, the fixed time the upper 
 Per object: the settled read times, the largest contact shift (mm) and normal turn (deg)
 between the two reads (the convergence bar is 1 mm / 1 deg), and the wall times.
 
-    python benchmarks/bench_settle.py                            # ycb20, yaws 0,90,180,270
-    python benchmarks/bench_settle.py --objects mug,foam_brick --yaws 0,45
-    python benchmarks/bench_settle.py --joint-speed 0.1 --force-rate 20 --checks 2
-    python benchmarks/bench_settle.py --hold-time 0.125 --yaws 0,180   # fixed read at 0.75 s
+    python -m benchmarks.bench_settle                            # ycb20, yaws 0,90,180,270
+    python -m benchmarks.bench_settle --objects mug,foam_brick --yaws 0,45
+    python -m benchmarks.bench_settle --joint-speed 0.1 --force-rate 20 --checks 2
+    python -m benchmarks.bench_settle --hold-time 0.125 --yaws 0,180   # fixed read at 0.75 s
 
 Run from the repository root. Prints a Markdown table (copied into benchmarks/README.md
 with the machine, date and load).
@@ -24,9 +24,7 @@ import os
 import platform
 import random
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -35,7 +33,6 @@ from haptic_drake.config import GraspConfig, SettleConfig
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.sim.grasp import GraspRunner
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.grasp_compare import contact_differences
 
 
