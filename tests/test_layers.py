@@ -40,3 +40,11 @@ def test_no_library_module_imports_the_command_line():
     offenders = [str(p.relative_to(ROOT / "haptic_drake")) for p in library
                  if p.name not in allowed and _imports_cli(p)]
     assert sorted(offenders) == sorted(known), offenders
+
+
+def test_no_benchmark_edits_the_import_path():
+    """A benchmark that needs the tests' helpers runs as a module from the repository
+    root (``python -m benchmarks.bench_grasp``), not by editing ``sys.path``."""
+    offenders = [p.name for p in sorted((ROOT / "benchmarks").glob("*.py"))
+                 if "sys.path" in p.read_text(encoding="utf-8")]
+    assert not offenders, offenders
