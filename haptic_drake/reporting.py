@@ -101,6 +101,11 @@ def run_reporting(run: Callable[[], Any], prog: str = "haptic-drake",
         raise
 
 
+def stderr_line(kind: str, prog: str = "haptic-drake") -> Callable[[str], None]:
+    """A callback printing one ``PROG: KIND: ...`` line on stderr (a note, a warning)."""
+    return lambda message: print(f"{prog}: {kind}: {message}", file=sys.stderr, flush=True)
+
+
 def run_main(main: Callable[[], Any], prog: str | None = None) -> int:
     """What an example's ``if __name__ == "__main__"`` calls: its ``main`` with the
     command line's error reporting, named after the script."""

@@ -16,6 +16,7 @@ import json
 from typing import Any
 
 from haptic_drake.errors import UsageError
+from haptic_drake.reporting import stderr_line
 
 
 def _check_flags(args: argparse.Namespace) -> None:
@@ -30,12 +31,11 @@ def _check_flags(args: argparse.Namespace) -> None:
         raise UsageError("--contacts: the grasps are the file's, so --exploration is passive only")
 
 
-def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int:
+def run_identify_contacts(args: argparse.Namespace, scenario: Any) -> int:
     """The verb on a contacts file; ``scenario``: the effective run of
     :func:`~haptic_drake.cli.identify.effective_scenario` (its recognition: method,
-    likelihood, threshold, reject option), else the flags'."""
+    likelihood, threshold, reject option)."""
     from haptic_drake.catalog import resolve_object
-    from haptic_drake.cli.identify import _stderr_line, effective_scenario
     from haptic_drake.cli.identify_files import _leave_out
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
@@ -46,7 +46,7 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int
     from haptic_drake.recognition.recognizer import Recognizer
 
     _check_flags(args)
-    config = (scenario if scenario is not None else effective_scenario(args)).recognition
+    config = scenario.recognition
     # --truth: what a decision counts as correct for (default the --object expected)
     truth = getattr(args, "truth", None) or args.object
     expected = resolve_object(truth).ycb_id if truth else None
@@ -62,7 +62,7 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any = None) -> int
     train_dbs = _leave_out([load(p, check=False) for p in train_paths], args.leave_out or ())
     grasps, warning = resolve_actions(grasps, train_dbs)
     if warning is not None:
-        _stderr_line("warning")(warning)
+        stderr_line("warning")(warning)
     recognizer = Recognizer.train(train_dbs, config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
     decided = decision_name(result.decision, result.objects)

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from haptic_drake.errors import UsageError
+from haptic_drake.reporting import stderr_line
 from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.recognition.config import FAMILIES, LIKELIHOODS
 from haptic_drake.sim.placement import BETWEEN
@@ -214,7 +215,7 @@ def run_identify(args: argparse.Namespace) -> int:
     trial, setup = identify_from_files(  # the recognition config as the scenario has it
         args.object, method=None, exploration=args.exploration, likelihood=None,
         seed=args.seed, budget=args.budget, train=args.train, replay=args.replay,
-        note=_stderr_line("note"), recognition=scenario.recognition,
+        note=stderr_line("note"), recognition=scenario.recognition,
         leave_out=args.leave_out or (),
         pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
     )
@@ -282,11 +283,6 @@ def format_yaw(trial: Any) -> str | None:
     error = "" if trial.yaw_error_deg is None else f", error {trial.yaw_error_deg:.1f}"
     return (f"yaw: {trial.yaw_estimate_deg:.1f} deg +- {trial.yaw_spread_deg:.1f}{period}"
             f"{truth}{error}; pose from {trial.pose_source}")
-
-
-def _stderr_line(kind: str) -> Any:
-    """A callback printing one ``haptic-drake: KIND: ...`` line on stderr."""
-    return lambda message: print(f"haptic-drake: {kind}: {message}", file=sys.stderr, flush=True)
 
 
 def belief_columns(objects: Any) -> list[str]:
@@ -375,7 +371,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         args.object, method=None, exploration=args.exploration, likelihood=None,
         seed=args.seed, budget=budget, train=args.train, between=between, meshcat=meshcat,
         progress=None if quiet else progress, allow_model_mismatch=args.allow_model_mismatch,
-        note=_stderr_line("warning"), recognition=scenario.recognition,
+        note=stderr_line("warning"), recognition=scenario.recognition,
         grasp_config=scenario.grasp, loop=scenario.loop, leave_out=args.leave_out or (),
         pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
     )
