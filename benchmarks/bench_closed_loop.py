@@ -46,7 +46,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from haptic_drake.catalog import OBJECT_SET_HELP, resolve_objects
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import GraspPose
-from haptic_drake.cli.identify_files import identify_from_files, identify_in_physics_from_files
+from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
 from haptic_drake.data import load
 from haptic_drake.data.defaults import test_paths_for, train_paths_for
 from haptic_drake.diagrams import (

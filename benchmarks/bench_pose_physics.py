@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from haptic_drake.catalog import resolve_object
-from haptic_drake.cli.identify_files import pose_config_for
+from haptic_drake.diagrams.from_files import pose_config_for
 from haptic_drake.data import load
 from haptic_drake.data.defaults import default_path, YCB20_RING
 from haptic_drake.diagrams.physics import PhysicsLoopRunner, build_physics_loop_diagram

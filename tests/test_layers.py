@@ -36,10 +36,9 @@ def test_no_library_module_imports_the_command_line():
     library = [p for p in sorted((ROOT / "haptic_drake").rglob("*.py"))
                if "cli" not in p.relative_to(ROOT / "haptic_drake").parts]
     allowed = {"__main__.py"}  # ``python -m haptic_drake`` is the command line
-    known = {"diagrams/__init__.py"}  # re-exports identify_files lazily: issue 26 moves it
     offenders = [str(p.relative_to(ROOT / "haptic_drake")) for p in library
                  if p.name not in allowed and _imports_cli(p)]
-    assert sorted(offenders) == sorted(known), offenders
+    assert not offenders, offenders
 
 
 def test_no_benchmark_edits_the_import_path():

@@ -36,7 +36,7 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any) -> int:
     :func:`~haptic_drake.cli.identify.effective_scenario` (its recognition: method,
     likelihood, threshold, reject option)."""
     from haptic_drake.catalog import resolve_object
-    from haptic_drake.cli.identify_files import _leave_out
+    from haptic_drake.diagrams.from_files import _leave_out
     from haptic_drake.data import load
     from haptic_drake.data.defaults import train_paths_for
     from haptic_drake.data.measured import read_contacts, resolve_actions

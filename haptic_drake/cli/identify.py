@@ -196,7 +196,7 @@ def effective_scenario(args: argparse.Namespace) -> Any:
 
 
 def run_identify(args: argparse.Namespace) -> int:
-    from haptic_drake.cli.identify_files import identify_from_files
+    from haptic_drake.diagrams.from_files import identify_from_files
 
     scenario = effective_scenario(args)
     if args.dump:
@@ -349,7 +349,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
     recognition, grasp physics and loop timing; default: the flags')."""
     if scenario is None:
         scenario = effective_scenario(args)
-    from haptic_drake.cli.identify_files import identify_in_physics_from_files
+    from haptic_drake.diagrams.from_files import identify_in_physics_from_files
 
     budget = PHYSICS_BUDGET if args.budget is None else args.budget
     between = args.between or "keep"

@@ -5,9 +5,9 @@ the live plant), :mod:`~haptic_drake.diagrams.training` (what both are trained w
 
 Every name ``from haptic_drake.diagrams import X`` gave when this was one module still
 works from here. ``load_recognition_config`` now lives with the config it loads
-(:mod:`haptic_drake.recognition.config`) and the ``identify`` functions with their verb
-(:mod:`haptic_drake.cli.identify_files`); they are re-exported (the latter lazily: the
-command line builds on this package, not the other way round).
+(:mod:`haptic_drake.recognition.config`), and the ``identify`` functions of file names in
+:mod:`~haptic_drake.diagrams.from_files`; they are re-exported (the latter lazily: it
+imports the loops of this package).
 """
 
 from __future__ import annotations
@@ -59,12 +59,12 @@ from haptic_drake.sim.placement import place_object, placement, validate_between
 from haptic_drake.sim.pose_sensor import ObjectYawSensor, yaw_of
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene
 
-_FROM_CLI = ("identify_from_files", "identify_in_physics_from_files")
+_FROM_FILES = ("identify_from_files", "identify_in_physics_from_files")
 
 
 def __getattr__(name: str) -> Any:
-    if name in _FROM_CLI:
-        from haptic_drake.cli import identify_files
+    if name in _FROM_FILES:
+        from haptic_drake.diagrams import from_files
 
-        return getattr(identify_files, name)
+        return getattr(from_files, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

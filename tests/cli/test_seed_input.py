@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from haptic_drake.cli import identify_files as diagrams
+from haptic_drake.diagrams import from_files as diagrams
 from haptic_drake.cli import main
 
 

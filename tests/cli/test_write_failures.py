@@ -156,7 +156,7 @@ def _physics_trial(*args, **kwargs):
 
 def test_an_identify_picture_that_cannot_be_written_comes_after_the_decision(
         monkeypatch, capsys, tmp_path):
-    import haptic_drake.cli.identify_files as diagrams
+    import haptic_drake.diagrams.from_files as diagrams
     import haptic_drake.sim.render as render
 
     monkeypatch.setattr(diagrams, "identify_in_physics_from_files", _physics_trial)
@@ -171,7 +171,7 @@ def test_an_identify_picture_that_cannot_be_written_comes_after_the_decision(
 
 def test_identify_render_into_an_unwritable_folder_is_refused_before_the_physics(
         monkeypatch, capsys):
-    import haptic_drake.cli.identify_files as diagrams
+    import haptic_drake.diagrams.from_files as diagrams
 
     monkeypatch.setattr(diagrams, "identify_in_physics_from_files", NoPhysics)
     assert main(["identify", "--physics", "--object", "mug",
@@ -339,7 +339,7 @@ def test_db_info_into_a_pipe_that_closed_exits_quietly(tiny_db):
                                   ["identify", "--physics", "--object", "mug", "--meshcat"]])
 def test_meshcat_that_drake_allow_network_forbids_is_bad_input_before_any_work(
         monkeypatch, capsys, argv):
-    import haptic_drake.cli.identify_files as diagrams
+    import haptic_drake.diagrams.from_files as diagrams
     import haptic_drake.sim.grasp as grasp
 
     monkeypatch.setenv("DRAKE_ALLOW_NETWORK", "package_map")

@@ -33,7 +33,7 @@ def test_keep_drops_the_feet_and_the_world_that_puts_it_back_keeps_them():
 
 
 def test_identify_in_physics_with_keep_builds_the_scene_without_feet(monkeypatch):
-    from haptic_drake.cli import identify_files
+    from haptic_drake.diagrams import from_files as identify_files
     from haptic_drake.diagrams import physics
 
     seen = {}
