@@ -109,7 +109,7 @@ def info_json(db: Any, file: Path, installed: dict[str, str]) -> dict[str, Any]:
 def run_db_info(args: argparse.Namespace) -> int:
     """``db info``: summary and metadata; with --strict, fail on other model files."""
     from haptic_drake.data import provenance
-    from haptic_drake.data.database import load
+    from haptic_drake.data.database_load import load
 
     db = load(args.file, check=False)
     installed = provenance.installed_model_hashes()
@@ -176,7 +176,8 @@ def check_export_target(file: Path, csv_path: Path, force: bool) -> None:
 
 def run_db_export(args: argparse.Namespace) -> int:
     """``db export --csv``: one row per finger contact."""
-    from haptic_drake.data.database import check_output_file, load
+    from haptic_drake.data.database import check_output_file
+    from haptic_drake.data.database_load import load
 
     check_export_target(args.file, args.csv, args.force)
     check_output_file(args.csv)  # before reading a large file
@@ -196,7 +197,8 @@ def run_db_export(args: argparse.Namespace) -> int:
 def run_db_subset(args: argparse.Namespace) -> int:
     """``db subset``: the rows of some objects, saved atomically as a database."""
     from haptic_drake.catalog import resolve_objects
-    from haptic_drake.data.database import check_database_file, load
+    from haptic_drake.data.database import check_database_file
+    from haptic_drake.data.database_load import load
     from haptic_drake.data.subset import only_objects
     from haptic_drake.errors import OutputPathError, UsageError
 

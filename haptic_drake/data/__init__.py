@@ -1,6 +1,7 @@
 """Recorded grasps: pose sets, the grasp database format, its provenance, and the sweep.
 
-``database`` is the ``.npz`` file (container, load/save, checks, CSV, summary);
+``database`` is the ``.npz`` file (container, save, checks, CSV), ``database_load`` reads
+it, ``database_summary`` is what ``db info`` says of it;
 ``provenance`` what a file records about how it was made; ``sweep`` the resumable
 parallel sweep that writes it; ``poses`` the pose sets it runs.
 """
@@ -10,8 +11,8 @@ from haptic_drake.data.database import (
     FORMAT_VERSION,
     GraspDatabase,
     GraspDatabaseError,
-    load,
 )
+from haptic_drake.data.database_load import load
 from haptic_drake.data.poses import PoseSet, PoseSetError, parse_pose_set
 from haptic_drake.data.sweep import (
     DEFAULT_CHUNK_SIZE,

@@ -1,71 +1,20 @@
 """The grasp database file: per-finger contacts of every (object, pose) grasp of a sweep.
 
-File format (``format = "haptic_drake.grasp_database"``, ``format_version = 2``)
-================================================================================
-
-One ``.npz`` archive (``np.savez_compressed``), readable with ``np.load(path,
-allow_pickle=False)``: every string is a numpy unicode array, nothing is pickled. Rows
-are grasps, in object-major order (all poses of ``objects[0]``, then of ``objects[1]``,
-...), poses in pose-set order. n = number of grasps, m = number of objects.
-
-==================  ==========  =========  ==============================================
-field               shape       dtype      meaning
-==================  ==========  =========  ==============================================
-``objects``         (m,)        unicode    YCB ids, e.g. ``025_mug``
-``object_index``    (n,)        int32      row -> index into ``objects``
-``pose_index``      (n,)        int32      row -> index into the pose set
-``yaw_deg``         (n,)        float64    hand yaw about the vertical axis, degrees
-``object_dx``       (n,)        float64    object's planar offset before the grasp, metres
-``object_dy``       (n,)        float64    (world x, y; 0 on the ring)
-``object_yaw_deg``  (n,)        float64    object's turn about its vertical axis, degrees
-``position``        (n, 3, 3)   float64    contact point of finger F1, F2, F3 (rows) in the
-                                           palm frame P, metres; NaN if not valid
-``normal``          (n, 3, 3)   float64    unit outward object normal at the contact, in P;
-                                           NaN if not valid
-``force``           (n, 3)      float64    normal force object -> finger, newtons (>= 0);
-                                           0 if not valid
-``valid``           (n, 3)      bool       finger touches the object
-``status``          (n,)        unicode    ``ok`` | ``no_contact`` | ``sim_failure``
-``reason``          (n,)        unicode    why, when not ``ok`` (exception text for
-                                           ``sim_failure``); may be empty
-``X_PO``            (n, 4, 4)   float64    pose of the object frame O in the palm frame P
-                                           when the contacts were read (metres); NaN on
-                                           ``sim_failure``
-``metadata``        ()          unicode    JSON object, see below
-``read_time``       (n,)        float64    optional: when the contacts were read, s into
-                                           the cycle, for a settled read (``cycle.settle``);
-                                           NaN where unknown. Absent: the fixed read time
-                                           of ``config_yaml`` (older files, the default)
-``palm_height``     (n,)        float64    optional (v2): palm surface centre above the
-                                           support at the read, metres; NaN unknown
-``finger_joints``   (n, 3, 2)   float64    optional (v2): joint angles at the read, rad,
-                                           F1, F2, F3 (rows) x proximal, distal; NaN unknown
-``palm_contact``    (n,)        bool       optional (v2): the palm's face touched the object
-``action_index``    (n,)        int32      optional (v2): row -> index into the metadata's
-                                           ``actions``; absent: every row is action 0
-==================  ==========  =========  ==============================================
-
-The three hand-state fields come together (all or none): a sweep with the physics grasp
-records them for every grasp (NaN and False on ``sim_failure``); files without them
-(format version 1, every file made before them, or a grasp function that does not
-measure them) load with the attributes None. Version 1 and 2 files both load; version 2
+One ``.npz`` archive (``np.savez_compressed``, ``format = "haptic_drake.grasp_database"``,
+``format_version = 2``), readable with ``np.load(path, allow_pickle=False)``: every string
+is a numpy unicode array, nothing is pickled. Rows are grasps in object-major order, poses
+in pose-set order; the fields (:data:`FIELDS`, :data:`OPTIONAL_FIELDS`: the read time, the
+hand state at the read, the action) and the metadata keys (:data:`METADATA_TYPES`: format,
+objects, pose set and the provenance of :mod:`haptic_drake.data.provenance`) are tabled
+in ``docs/database.md``, "File format". Version 1 and 2 files both load; version 2
 only adds optional fields and the optional metadata key ``actions``.
-
-Metadata keys (:data:`METADATA_TYPES`): ``format``, ``format_version``, ``objects`` (same
-as the field), ``pose_set`` (spec, see :mod:`haptic_drake.data.poses`), and the provenance
-of :mod:`haptic_drake.data.provenance`: ``config_yaml``, ``grasp_function``,
-``drake_version``, ``model_hashes``, ``package_version``, ``git_revision``; optionally
-``actions`` (the action names, in index order: only with ``action_index``; absent: one
-action, named by the pose set).
 
 Frames: P is the Barrett palm frame (``models/barrett/README.md``); O is the object's model
 frame (origin at the bottom centre of its footprint, +z up).
 
-:func:`load` checks the structure and says clearly what is wrong (not a file, corrupt or
-truncated archive, missing field, wrong metadata, other format version) and, with
-``check=True``, that the file was made with the installed model files and the expected
-config. The sweep that writes databases is :mod:`haptic_drake.data.sweep`. See
-``docs/database.md``.
+Reading a file and refusing what is not one is :mod:`haptic_drake.data.database_load`;
+what ``db info`` says of it, :mod:`haptic_drake.data.database_summary`; the sweep that
+writes databases, :mod:`haptic_drake.data.sweep`.
 """
 
 from __future__ import annotations
@@ -77,9 +26,6 @@ import json
 import math
 import os
 import shutil
-import warnings
-import zipfile
-import zlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,7 +33,6 @@ from typing import Any
 
 import numpy as np
 
-from haptic_drake import __version__
 from haptic_drake.catalog import resolve_object
 from haptic_drake.contact_types import (
     FINGER_NAMES,
@@ -97,7 +42,7 @@ from haptic_drake.contact_types import (
     GraspPose,
     HandReading,
 )
-from haptic_drake.data import action_summary, provenance
+from haptic_drake.data import database_summary, provenance
 from haptic_drake.errors import HapticDrakeError, OutputPathError
 from haptic_drake.fileio import atomic_write
 
@@ -523,304 +468,16 @@ class GraspDatabase:
         data = buf.getvalue().encode()
         return atomic_write(path, lambda fh: fh.write(data))
 
-    # -- summary
+    # -- summary (haptic_drake.data.database_summary)
 
     def info(self) -> dict[str, Any]:
         """Per object: grasps, fraction with all three fingers valid, and a count per status;
         with ``action_index``, the grasps and that fraction per action, also over all
         objects (``per_action``)."""
-        per_object = []
-        for k, name in enumerate(self.objects):
-            rows = self.object_index == k
-            count = int(np.count_nonzero(rows))
-            statuses = self.status[rows].tolist()
-            all_valid = np.all(self.valid[rows], axis=1)
-            entry = {
-                "object": name,
-                "grasps": count,
-                "all_valid_fraction": float(all_valid.mean()) if count else None,
-                **{s: statuses.count(s) for s in GRASP_STATUSES},
-            }
-            if self.has_hand_state:
-                entry.update(self._hand_summary(rows))
-            if self.action_index is not None:
-                counts = np.bincount(self.action_index[rows], minlength=len(self.actions))
-                entry["grasps_per_action"] = [int(c) for c in counts]
-                entry["all_valid_fraction_per_action"] = action_summary.fractions_per_action(
-                    self, rows)
-            per_object.append(entry)
-        info = {"grasps": len(self), "objects": per_object, "metadata": dict(self.metadata)}
-        if self.action_index is not None:
-            info["per_action"] = action_summary.per_action(self)
-        return info
-
-    def _hand_summary(self, rows: np.ndarray) -> dict[str, Any]:
-        """Per object: the palm height's range (m), the mean proximal angle per finger
-        (rad) and the fraction of grasps with the palm touching, over the read grasps."""
-        height = self.palm_height[rows]
-        known = ~np.isnan(height)
-        proximal = self.finger_joints[rows][known, :, 0]
-
-        def value(a: np.ndarray) -> float | None:
-            return float(a) if np.isfinite(a) else None
-
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # an object with no read grasp
-            return {
-                "palm_height_min": value(np.min(height[known])) if known.any() else None,
-                "palm_height_max": value(np.max(height[known])) if known.any() else None,
-                "proximal_mean": [value(v) for v in np.nanmean(proximal, axis=0)]
-                if known.any() else [None, None, None],
-                "palm_contact_fraction": float(self.palm_contact[rows][known].mean())
-                if known.any() else None,
-            }
+        return database_summary.info(self)
 
     def format_info(
         self, installed_model_hashes: dict[str, str] | None = None, *, show_config: bool = True
     ) -> str:
         """:meth:`info` as text for a terminal; optionally compared to the installed models."""
-        info = self.info()
-        meta = info["metadata"]
-        header = ("object", "grasps", "all 3 valid", "no_contact", "sim_failure")
-        actions = self.metadata.get("actions")
-        with_actions = f" x {len(actions)} actions ({', '.join(actions)})" if actions else ""
-        lines = [
-            f"grasps: {len(self)} ({len(self.objects)} objects, pose set {self.pose_set_spec}"
-            f"{with_actions})",
-            "{:<20} {:>6} {:>11} {:>10} {:>11}".format(*header),
-        ]
-        for o in info["objects"]:
-            frac = (
-                "-" if o["all_valid_fraction"] is None else f"{100 * o['all_valid_fraction']:.1f} %"
-            )
-            lines.append(
-                f"{o['object']:<20} {o['grasps']:>6} {frac:>11} {o['no_contact']:>10} "
-                f"{o['sim_failure']:>11}"
-            )
-        if self.has_hand_state:
-            lines += ["hand state at the read (grasps read):",
-                      "{:<20} {:>17} {:>28} {:>12}".format(
-                          "object", "palm height (mm)", "mean proximal F1/F2/F3 (deg)",
-                          "palm contact")]
-            for o in info["objects"]:
-                lo, hi = o["palm_height_min"], o["palm_height_max"]
-                height = "-" if lo is None else f"{1e3 * lo:.1f}-{1e3 * hi:.1f}"
-                proximal = " / ".join("-" if v is None else f"{math.degrees(v):.1f}"
-                                      for v in o["proximal_mean"])
-                touch = ("-" if o["palm_contact_fraction"] is None
-                         else f"{100 * o['palm_contact_fraction']:.1f} %")
-                lines.append(f"{o['object']:<20} {height:>17} {proximal:>28} {touch:>12}")
-        if self.action_index is not None:
-            lines.append(f"actions: {', '.join(self.actions)}")
-            lines += action_summary.format_per_action(info, self.actions)
-        hashes = self.model_hashes
-        models = f"{len(hashes)} files, digest {provenance.hashes_digest(hashes)[:12]}"
-        if installed_model_hashes is not None:
-            diff = self.model_mismatch(installed_model_hashes)
-            models += (
-                "; match the installed models" if diff is None else f"; DIFFER from installed: {diff}"
-            )
-        lines += [
-            f"format: {meta.get('format')} version {meta.get('format_version')}",
-            f"drake: {meta.get('drake_version')}   package: {meta.get('package_version')}"
-            f"   git: {meta.get('git_revision')}",
-            f"grasp function: {meta.get('grasp_function')}",
-            f"models: {models}",
-        ]
-        catalog = meta.get("catalog")  # a user catalogue's entries
-        if isinstance(catalog, dict) and catalog.get("entries"):
-            lines.append(f"catalogue: {catalog.get('file')} (entries of "
-                         f"{', '.join(catalog['entries'])})")
-        config = meta.get("config_yaml")
-        if show_config and config is None:
-            lines.append("config: none")
-        elif show_config:
-            lines.append("config:")
-            lines += ["  " + line for line in str(config).rstrip().splitlines()]
-        return "\n".join(lines)
-
-
-def load(
-    path: str | os.PathLike,
-    *,
-    expect_config_yaml: str | None = None,
-    expect_model_hashes: dict[str, str] | None = None,
-    check: bool = True,
-) -> GraspDatabase:
-    """Read a database, refusing any file that is not one, with a clear reason.
-
-    Structure (fields, shapes, metadata, format version) is always checked. With
-    ``check``, the model hashes must equal ``expect_model_hashes`` (default: the installed
-    models) and, when ``expect_config_yaml`` is given, the config must equal it.
-    """
-    path = Path(path)
-    arrays = _read_npz(path)
-    meta = _parse_metadata(path, arrays["metadata"])
-    db = _from_arrays(path, arrays, meta)
-    if check:
-        if expect_model_hashes is None:
-            expect_model_hashes = provenance.installed_model_hashes()
-        expected = {"model_hashes": expect_model_hashes, "config_yaml": expect_config_yaml}
-        keys = ["model_hashes"] + (["config_yaml"] if expect_config_yaml is not None else [])
-        problems = provenance.describe_mismatch(meta, expected, keys)
-        if problems:
-            raise GraspDatabaseError(
-                f"{path}: made with "
-                + "; ".join(problems)
-                + _unknown_objects_hint(db.objects)
-                + " (regenerate it with `haptic-drake collect`, or load with check=False)"
-            )
-    return db
-
-
-def _installed_copy_hint(path: Path) -> str:
-    """For a missing relative ``data/NAME`` that names a committed database (the README's
-    paths, relative to the checkout's root): where the installed copy is."""
-    from haptic_drake.data.defaults import default_path
-
-    if path.is_absolute() or path.parts[:1] != ("data",) or len(path.parts) != 2:
-        return ""
-    installed = default_path(path.name)
-    if not installed.is_file():
-        return ""
-    return (f" in {Path.cwd()} (data/ paths are relative to the repository's root); "
-            f"the committed database is installed at {installed}")
-
-
-def _unknown_objects_hint(objects: tuple[str, ...]) -> str:
-    """Name the objects no catalogue in use knows (a user catalogue's, not given now)."""
-    from haptic_drake.errors import HapticDrakeError
-
-    unknown = []
-    for name in objects:
-        try:
-            resolve_object(name)
-        except HapticDrakeError:
-            unknown.append(name)
-    if not unknown:
-        return ""
-    return (f"; {', '.join(unknown)} not in any catalogue in use: give the catalogue file "
-            "it was made with (--catalog FILE or HAPTIC_DRAKE_CATALOG)")
-
-
-def _read_npz(path: Path) -> dict[str, np.ndarray]:
-    if not path.exists():
-        raise GraspDatabaseError(f"{path}: no such file{_installed_copy_hint(path)}")
-    if not path.is_file():
-        raise GraspDatabaseError(f"{path}: not a file")
-    try:
-        with open(path, "rb") as f:
-            magic = f.read(6)
-        if magic.startswith(b"\x93NUMPY"):
-            raise GraspDatabaseError(f"{path}: a single .npy array, not a grasp database (.npz)")
-        if not magic.startswith((b"PK\x03\x04", b"PK\x05\x06")):
-            what = "an empty file" if not magic else "not a .npz (zip) archive"
-            raise GraspDatabaseError(f"{path}: not a grasp database: {what}")
-        with np.load(path, allow_pickle=False) as npz:
-            missing = [k for k in FIELDS if k not in npz.files]
-            if missing:
-                raise GraspDatabaseError(
-                    f"{path}: not a grasp database, or damaged: "
-                    f"missing field(s) {', '.join(missing)}"
-                )
-            return {k: npz[k] for k in (*FIELDS, *OPTIONAL_FIELDS) if k in npz.files}
-    except GraspDatabaseError:
-        raise
-    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, KeyError) as e:
-        raise GraspDatabaseError(
-            f"{path}: not a readable grasp database (corrupt or truncated .npz?): "
-            f"{type(e).__name__}: {e}"
-        ) from e
-
-
-def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
-    try:
-        meta = json.loads(str(raw[()]))
-    except (ValueError, IndexError) as e:
-        raise GraspDatabaseError(f"{path}: metadata is not valid JSON: {e}") from e
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT_NAME:
-        got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
-        raise GraspDatabaseError(
-            f"{path}: not a grasp database (format {got!r}, expected {FORMAT_NAME!r})"
-        )
-    version = meta.get("format_version")
-    if isinstance(version, bool) or version not in READABLE_VERSIONS:
-        readable = " or ".join(str(v) for v in READABLE_VERSIONS)
-        raise GraspDatabaseError(
-            f"{path}: written in format version {version!r}; this "
-            f"haptic_drake {__version__} reads version {readable} (regenerate it with "
-            "`haptic-drake collect`, or use a matching haptic_drake)"
-        )
-    missing = [k for k in METADATA_KEYS if k not in meta]
-    if missing:
-        raise GraspDatabaseError(f"{path}: metadata lacks {', '.join(missing)}")
-    for key, types in METADATA_TYPES.items():
-        if not isinstance(meta[key], types) or isinstance(meta[key], bool):
-            want = " or ".join("null" if t is type(None) else _JSON_NAMES[t] for t in types)
-            raise GraspDatabaseError(
-                f"{path}: metadata {key!r} is {_json_type(meta[key])}, expected {want}"
-            )
-    actions = meta.get("actions")
-    if actions is not None and not (
-            isinstance(actions, list) and actions and all(isinstance(a, str) for a in actions)):
-        raise GraspDatabaseError(
-            f"{path}: metadata 'actions' is {_json_type(actions)}, expected a non-empty "
-            "list of action names (strings)")
-    bad_hashes = [k for k, v in meta["model_hashes"].items() if not isinstance(v, str)]
-    if bad_hashes:
-        raise GraspDatabaseError(
-            f"{path}: metadata 'model_hashes' must map file names to hash strings "
-            f"(not for {', '.join(sorted(bad_hashes)[:3])})"
-        )
-    return meta
-
-
-_JSON_NAMES = {str: "a string", int: "an integer", list: "a list", dict: "an object"}
-
-
-def _json_type(value: Any) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, float):
-        return "a number"
-    return _JSON_NAMES.get(type(value), type(value).__name__)
-
-
-def _from_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> GraspDatabase:
-    n = int(arrays["object_index"].shape[0]) if arrays["object_index"].ndim == 1 else -1
-    m = int(arrays["objects"].shape[0]) if arrays["objects"].ndim == 1 else -1
-    for name, (kind, shape) in {**FIELDS, **OPTIONAL_FIELDS}.items():
-        want = tuple(n if s == _N else m if s == _M else s for s in shape)
-        if name not in arrays:  # an optional field (the required ones were checked)
-            continue
-        a = arrays[name]
-        if a.dtype.kind != kind or a.shape != want:
-            raise GraspDatabaseError(
-                f"{path}: field {name!r} has dtype {a.dtype} and shape {a.shape}; "
-                f"expected kind {kind!r} and shape {want}"
-            )
-    objects = tuple(str(o) for o in arrays["objects"])
-    if list(objects) != list(meta["objects"]):
-        raise GraspDatabaseError(f"{path}: metadata objects disagree with field 'objects'")
-    if n and (arrays["object_index"].min() < 0 or arrays["object_index"].max() >= m):
-        raise GraspDatabaseError(f"{path}: object_index out of range 0..{m - 1}")
-    bad = sorted(set(arrays["status"].tolist()) - set(GRASP_STATUSES))
-    if bad:
-        raise GraspDatabaseError(f"{path}: unknown status values {bad}; known: {GRASP_STATUSES}")
-    present = [k for k in HAND_FIELDS if k in arrays]
-    if present and len(present) != len(HAND_FIELDS):
-        missing = [k for k in HAND_FIELDS if k not in arrays]
-        raise GraspDatabaseError(
-            f"{path}: field(s) {', '.join(present)} without {', '.join(missing)}: the "
-            "hand-state fields come together")
-    if "action_index" in arrays and n:
-        count = len(meta["actions"]) if isinstance(meta.get("actions"), list) else 1
-        lo, hi = int(arrays["action_index"].min()), int(arrays["action_index"].max())
-        if lo < 0 or hi >= count:
-            raise GraspDatabaseError(
-                f"{path}: field 'action_index' out of range 0..{count - 1} "
-                f"(the metadata's actions), got {lo}..{hi}")
-    return GraspDatabase(objects=objects, metadata=meta, **{k: arrays[k] for k in ARRAY_FIELDS},
-                         **{k: arrays.get(k) for k in OPTIONAL_FIELDS})
+        return database_summary.format_info(self, installed_model_hashes, show_config=show_config)

@@ -47,8 +47,8 @@ from haptic_drake.data.database import (
     GraspDatabase,
     GraspDatabaseError,
     check_database_file,
-    load,
 )
+from haptic_drake.data.database_load import load
 from haptic_drake.data.lock import folder_lock
 from haptic_drake.data.poses import PoseSet, parse_pose_set, with_actions
 from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError, option

@@ -14,7 +14,7 @@ import pytest
 
 from haptic_drake.cli import main
 from haptic_drake.contact_types import GraspPose
-from haptic_drake.data.database import load
+from haptic_drake.data.database_load import load
 from haptic_drake.data.sweep import parts_dir
 from tests.support.synthetic import synthetic_grasp
 

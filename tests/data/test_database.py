@@ -35,8 +35,8 @@ from haptic_drake.data.database import (
     FORMAT_VERSION,
     GraspDatabase,
     GraspDatabaseError,
-    load,
 )
+from haptic_drake.data.database_load import load
 from haptic_drake.data.poses import HELDOUT_MAX_OFFSET, PoseSetError, parse_pose_set
 from haptic_drake.data.sweep import (
     GraspSetupError,

@@ -26,8 +26,8 @@ from haptic_drake.data.database import (
     HAND_FIELDS,
     GraspDatabase,
     GraspDatabaseError,
-    load,
 )
+from haptic_drake.data.database_load import load
 from haptic_drake.data.sweep import collect
 from tests.support.synthetic import synthetic_grasp
 

@@ -21,7 +21,7 @@ import pytest
 
 from haptic_drake.cli import main
 from haptic_drake.contact_types import GraspPose
-from haptic_drake.data.database import load
+from haptic_drake.data.database_load import load
 from haptic_drake.data import sweep
 from haptic_drake.data.lock import FolderLockedError, StaleLockWarning, folder_lock
 from haptic_drake.data.sweep import ResumeError, collect, parts_dir
