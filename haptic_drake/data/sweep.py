@@ -22,74 +22,67 @@ import functools
 import inspect
 import os
 import shutil
-import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, Future, as_completed
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from haptic_drake.catalog import catalog_record, resolve_objects
-from haptic_drake.contact_types import (
-    GRASP_STATUSES,
-    FingerContacts,
-    GraspOutcome,
-    GraspPose,
-    HandReading,
-)
+from haptic_drake.contact_types import GraspOutcome, GraspPose
 from haptic_drake.data import provenance
 from haptic_drake.data.database import (
     FORMAT_NAME,
     FORMAT_VERSION,
-    METADATA_KEYS,
     GraspDatabase,
-    GraspDatabaseError,
     check_database_file,
 )
-from haptic_drake.data.database_load import load
 from haptic_drake.data.lock import folder_lock
 from haptic_drake.data.poses import PoseSet, parse_pose_set, with_actions
-from haptic_drake.errors import HapticDrakeError, OutputPathError, UsageError, option
+from haptic_drake.errors import HapticDrakeError, UsageError, option
 from haptic_drake.executors import executor_for
+from haptic_drake.data.sweep_checks import (  # noqa: F401
+    GraspFunctionError,
+    _checked_outcome,
+    _failure,
+)
+from haptic_drake.data.sweep_config import (  # noqa: F401 (the sweep's names, as before)
+    APPROACH_CHOICES,
+    _config_to_yaml,
+    _physics_config,
+    default_config_yaml,
+    physics_config_yaml,
+    sweep_actions,
+    sweep_default_config,
+    with_approach,
+)
+from haptic_drake.data.sweep_parts import (  # noqa: F401
+    GRASPS_DIR,
+    RESUME_KEYS,
+    ResumeError,
+    SweepError,
+    _Chunk,
+    _has_saved_work,
+    _load_finished,
+    _plan,
+    _refuse_overwrite,
+    _resume_finished,
+    parts_dir,
+)
 from haptic_drake.failures import is_simulation_failure
 
 DEFAULT_CHUNK_SIZE = 20
 """Grasps per chunk file: the unit of files in the parts folder (and of ``--resume``'s
 settings check). Grasps are sent and saved one by one, so a crash loses only the grasps
 in progress whatever the chunk size."""
-MAX_REASON_CHARS = 300
-"""Reasons are truncated: fixed-width unicode arrays cost 4 bytes x longest x rows."""
 
 GraspFn = Callable[[str, GraspPose, "str | None"], GraspOutcome]
 """``grasp_fn(object_id, pose, config_yaml) -> GraspOutcome``; top-level, so it pickles."""
 
-RESUME_KEYS = (*(k for k in METADATA_KEYS if k not in ("format", "package_version", "git_revision")),
-               "actions")
-"""Metadata that must agree between saved chunks and a resumed sweep (the package version
-and git revision may move on: they do not change the numbers)."""
-
-
-class SweepError(RuntimeError):
-    """A sweep that could not finish; finished grasps are kept for ``resume=True``."""
-
-
-class ResumeError(SweepError, HapticDrakeError):
-    """What an earlier sweep left behind does not fit this one; nothing was run (bad input)."""
-
-
 class GraspSetupError(RuntimeError):
     """The grasp scene could not be built: aborts the sweep instead of failing every grasp."""
-
-
-class GraspFunctionError(HapticDrakeError, TypeError):
-    """A grasp function that does not fit ``(object_id, pose, config_yaml) -> GraspOutcome``.
-
-    Raised before the sweep for a function that cannot take those arguments, and during
-    it (stopping the sweep, not recording a failed grasp) for one that returns anything
-    but a GraspOutcome: that is a bug in the function, not a failed simulation.
-    """
 
 
 # --------------------------------------------------------------------------- grasp functions
@@ -121,80 +114,6 @@ def drake_grasp(object_id: str, pose: GraspPose, config_yaml: str | None) -> Gra
     return runner(pose)
 
 
-APPROACH_CHOICES = ("policy", "per-object")
-"""``policy``: the measured approach shared by every object (the default);
-``per-object``: each object's own approach keyed by its id (database studies only)."""
-
-
-def sweep_default_config(approach: str = "policy") -> Any:
-    """The database grasp's default GraspConfig: the default scene and cycle; with
-    ``approach="per-object"``, every object's own approach (``scene.approaches``)."""
-    from haptic_drake.config import GraspConfig
-
-    return with_approach(GraspConfig(), approach)
-
-
-def with_approach(config: Any, approach: str) -> Any:
-    """``config`` with the approach ``approach`` (one of :data:`APPROACH_CHOICES`)."""
-    from haptic_drake.config import per_object_approaches
-
-    if approach not in APPROACH_CHOICES:
-        raise UsageError(f"unknown approach {approach!r}; use one of {', '.join(APPROACH_CHOICES)}")
-    approaches = per_object_approaches() if approach == "per-object" else {}
-    return replace(config, scene=replace(config.scene, approaches=approaches))
-
-
-def default_config_yaml(objects: Sequence[str] | None = None, approach: str = "policy") -> str:
-    """YAML of the physics grasp's default config (what a sweep without a config records),
-    with the approaches of ``objects`` only (None: all). ``approach="per-object"``: the
-    config of the databases collected with each object's own approach."""
-    return physics_config_yaml(sweep_default_config(approach), objects)
-
-
-def sweep_actions(config_yaml: str, objects: Sequence[str],
-                  actions: Sequence[str] | None) -> tuple[str, list[str]]:
-    """The physics sweep's actions: the config (YAML) with ``scene.actions`` cut down to
-    the named ones in their order (None: all), and their names (what the database's
-    ``actions`` records). Objects with their own approach have one action, ``per-object``.
-    """
-    from haptic_drake.config import GraspConfig, dump_config, load_config
-
-    config = load_config(GraspConfig, text=config_yaml)
-    own = [o for o in objects if o in config.scene.approaches]
-    if own:
-        if len(own) != len(objects):
-            raise UsageError(
-                f"objects {', '.join(own)} have their own approaches (scene.approaches) and "
-                "the others not: collect them in separate databases")
-        if actions is not None and list(actions) != ["per-object"]:
-            raise UsageError("objects with their own approaches (--approach per-object) have "
-                             "one action; drop --actions")
-        return config_yaml, ["per-object"]
-    if actions is None:
-        return config_yaml, config.scene.action_names()
-    if not actions or len(set(actions)) != len(actions):
-        raise UsageError(f"--actions needs one or more distinct action names, got {list(actions)}")
-    try:
-        chosen = [config.scene.actions[config.scene.action_index(a)] for a in actions]
-    except HapticDrakeError as e:
-        raise UsageError(str(e)) from None
-    config = replace(config, scene=replace(config.scene, actions=chosen))
-    return dump_config(config), list(actions)
-
-
-def physics_config_yaml(config: Any, objects: Sequence[str] | None) -> str:
-    """A GraspConfig as the YAML a database records: its approaches cut down to the
-    objects collected, so that tuning another object's approach leaves the database
-    valid (what it records is exactly what its grasps used)."""
-    from haptic_drake.config import dump_config
-
-    if objects is not None:
-        wanted = set(objects)
-        keep = {k: v for k, v in config.scene.approaches.items() if k in wanted}
-        config = replace(config, scene=replace(config.scene, approaches=keep))
-    return dump_config(config)
-
-
 def check_grasp_function(fn: Any) -> None:
     """Refuse, before any grasp, a function that cannot be called as a grasp function."""
     name = provenance.function_name(fn)
@@ -213,32 +132,6 @@ def check_grasp_function(fn: Any) -> None:
         ) from None
 
 
-def _physics_config(config: str | None) -> Any:
-    from haptic_drake.config import GraspConfig, load_config
-
-    return sweep_default_config() if config is None else load_config(GraspConfig, text=config)
-
-
-def _config_to_yaml(config: Any, physics: bool, objects: Sequence[str]) -> str | None:
-    """The config as the YAML to record; for the physics, validated (and canonical) first,
-    with the approaches of ``objects`` only."""
-    if config is None:
-        return default_config_yaml(objects) if physics else None
-    if not physics:
-        if isinstance(config, str):
-            return config  # a custom grasp function reads its own keys
-        from haptic_drake.config import dump_config
-
-        return dump_config(config)
-    from haptic_drake.config import GraspConfig, load_config
-
-    if isinstance(config, str):
-        config = load_config(GraspConfig, text=config)
-    else:
-        config.validate()  # a config built in Python: NaN or a bogus plant string, say
-    return physics_config_yaml(config, objects)
-
-
 # --------------------------------------------------------------------------- worker
 
 
@@ -249,70 +142,6 @@ class ChunkResult:
     outcomes: list[GraspOutcome]
     drake_version: str | None
     models_digest: str
-
-
-def _checked_outcome(object_id: str, pose: GraspPose, outcome: Any) -> GraspOutcome:
-    where = f"for {object_id} at yaw {pose.yaw_deg:g} deg"
-    if not isinstance(outcome, GraspOutcome):
-        raise GraspFunctionError(
-            f"the grasp function returned {type(outcome).__name__} {where}, not a GraspOutcome"
-        )
-    if outcome.status not in GRASP_STATUSES:
-        raise GraspFunctionError(
-            f"the grasp function returned unknown status {outcome.status!r} {where}"
-        )
-    c = outcome.contacts
-    arrays = {
-        "position": (np.asarray(c.position, dtype=float), (3, 3)),
-        "normal": (np.asarray(c.normal, dtype=float), (3, 3)),
-        "force": (np.asarray(c.force, dtype=float), (3,)),
-        "valid": (np.asarray(c.valid, dtype=bool), (3,)),
-        "X_PO": (np.asarray(outcome.X_PO, dtype=float), (4, 4)),
-    }
-    for name, (a, shape) in arrays.items():
-        if a.shape != shape:
-            raise GraspFunctionError(
-                f"the grasp function returned {name} of shape {a.shape} {where}, expected {shape}"
-            )
-    contacts = FingerContacts(*(arrays[k][0] for k in ("position", "normal", "force", "valid")))
-    # The row records the requested pose; the object's actual pose is in X_PO.
-    reason = str(outcome.reason)[:MAX_REASON_CHARS]
-    read_time = None if outcome.read_time is None else float(outcome.read_time)
-    return GraspOutcome(object_id, pose, contacts, outcome.status, reason, arrays["X_PO"][0],
-                        read_time, _checked_hand(outcome, where), _checked_action(outcome, where))
-
-
-def _checked_hand(outcome: GraspOutcome, where: str) -> HandReading | None:
-    """The outcome's hand reading as plain numbers (None: the function does not measure it)."""
-    hand = getattr(outcome, "hand_reading", None)
-    if hand is None:
-        return None
-    if not isinstance(hand, HandReading):
-        raise GraspFunctionError(
-            f"the grasp function returned hand_reading {type(hand).__name__} {where}, "
-            "not a HandReading or None")
-    joints = np.asarray(hand.finger_joints, dtype=float)
-    if joints.shape != (3, 2):
-        raise GraspFunctionError(
-            f"the grasp function returned finger_joints of shape {joints.shape} {where}, "
-            "expected (3, 2)")
-    return HandReading(float(hand.palm_height), joints.copy(), bool(hand.palm_contact))
-
-
-def _checked_action(outcome: GraspOutcome, where: str) -> int | None:
-    action = getattr(outcome, "action_index", None)
-    if action is None:
-        return None
-    if isinstance(action, bool) or not isinstance(action, (int, np.integer)) or action < 0:
-        raise GraspFunctionError(
-            f"the grasp function returned action_index {action!r} {where}, "
-            "expected an integer >= 0 or None")
-    return int(action)
-
-
-def _failure(object_id: str, pose: GraspPose, error: BaseException) -> GraspOutcome:
-    reason = f"{type(error).__name__}: {error}"[:MAX_REASON_CHARS]
-    return GraspOutcome(object_id, pose, FingerContacts(), "sim_failure", reason)
 
 
 GRASP_BUG_NOTE = "haptic-drake: raised by the grasp function"
@@ -361,182 +190,6 @@ def run_chunk(
 
 def _is_grasp_bug(error: BaseException) -> bool:
     return any(str(n).startswith(GRASP_BUG_NOTE) for n in getattr(error, "__notes__", ()))
-
-
-# --------------------------------------------------------------------------- plan and resume
-
-
-@dataclass(frozen=True)
-class _Chunk:
-    object_index: int
-    object_id: str
-    chunk_index: int
-    start: int
-    stop: int
-    chunk_size: int
-
-    @property
-    def filename(self) -> str:
-        return f"{self.object_index:03d}-{self.object_id}-{self.chunk_index:05d}.npz"
-
-    def grasp_filename(self, pose_index: int) -> str:
-        """The file of one finished grasp of this chunk, kept until the chunk is whole."""
-        return f"{self.filename[:-4]}.{pose_index:06d}.npz"
-
-    @property
-    def part_metadata(self) -> dict[str, Any]:
-        return {
-            "object": self.object_id,
-            "chunk": self.chunk_index,
-            "start": self.start,
-            "stop": self.stop,
-            "chunk_size": self.chunk_size,
-        }
-
-
-GRASPS_DIR = "grasps"
-"""Subfolder of the parts folder holding the finished grasps of chunks not yet whole."""
-
-
-def parts_dir(out: str | os.PathLike) -> Path:
-    """Where a sweep writing ``out`` keeps its finished chunks until it completes."""
-    out = Path(out)
-    return out.with_name(out.name + ".parts")
-
-
-def _plan(objects: Sequence[str], num_poses: int, chunk_size: int) -> list[_Chunk]:
-    return [
-        _Chunk(k, obj, c, start, min(start + chunk_size, num_poses), chunk_size)
-        for k, obj in enumerate(objects)
-        for c, start in enumerate(range(0, num_poses, chunk_size))
-    ]
-
-
-def _describe_part(part: dict[str, Any]) -> str:
-    start, stop = part.get("start"), part.get("stop")
-    known = isinstance(start, int) and isinstance(stop, int)
-    poses = f"poses {start}-{stop - 1}" if known else "poses ?"
-    return (f"{part.get('object')} chunk {part.get('chunk')}, {poses}, "
-            f"chunk size {part.get('chunk_size')}")
-
-
-def _chunking_mismatch(
-    path: Path, found: dict[str, Any], chunk: _Chunk | None, plan: list[_Chunk]
-) -> str | None:
-    """What differs between a saved part's chunk and this sweep's plan (None: nothing)."""
-    expected = None if chunk is None else chunk.part_metadata
-    if expected is not None and {k: found.get(k) for k in expected} == expected:
-        return None
-    size = plan[0].chunk_size
-    if found.get("chunk_size") != size:
-        return f"other chunking (chunk size {found.get('chunk_size')}, now {size})"
-    if expected is None:
-        return (
-            f"other chunking ({path.name} holds {_describe_part(found)}, which is no chunk of "
-            f"this sweep; its chunks are {plan[0].filename} to {plan[-1].filename})"
-        )
-    return (
-        f"other chunking ({path.name} holds {_describe_part(found)}; "
-        f"this sweep's chunk of that name is {_describe_part(expected)})"
-    )
-
-
-def _load_finished(
-    parts: Path, plan: list[_Chunk], meta: dict[str, Any]
-) -> tuple[dict[_Chunk, GraspDatabase], dict[_Chunk, dict[int, GraspDatabase]]]:
-    """Finished chunks and the finished grasps of unfinished chunks of an earlier run,
-    refusing any made with other settings."""
-    grasps_dir = parts / GRASPS_DIR
-    for folder in (parts, grasps_dir):  # an interrupted write: never a finished part
-        for stale in folder.glob(".*.tmp"):
-            stale.unlink(missing_ok=True)
-    by_name = {c.filename: c for c in plan}
-    done: dict[_Chunk, GraspDatabase] = {}
-    partial: dict[_Chunk, dict[int, GraspDatabase]] = {}
-
-    def read(path: Path) -> tuple[GraspDatabase, dict[str, Any]] | None:
-        try:
-            part = load(path, check=False)
-        except GraspDatabaseError as e:
-            warnings.warn(f"redoing unreadable chunk {path}: {e}", stacklevel=4)
-            path.unlink(missing_ok=True)
-            return None
-        return part, (part.metadata.get("part") or {})
-
-    def refuse_if_other(path: Path, part: GraspDatabase, found: dict[str, Any],
-                        chunk: _Chunk | None) -> None:
-        problems = provenance.describe_mismatch(part.metadata, meta, RESUME_KEYS)
-        chunking = _chunking_mismatch(path, found, chunk, plan)
-        # With the same chunk size, a chunk that is not this sweep's follows from the
-        # objects or poses named above: say it only when nothing else explains it.
-        other_size = found.get("chunk_size") != plan[0].chunk_size
-        if chunking is not None and (not problems or other_size):
-            problems.append(chunking)
-        if problems:
-            raise ResumeError(
-                f"cannot resume: {path} was collected with "
-                + "; ".join(problems)
-                + f". Resume with the original settings, or delete {parts} to start over."
-            )
-
-    for path in sorted(parts.glob("*.npz")):
-        got = read(path)
-        if got is None:
-            continue
-        part, found = got
-        chunk = by_name.get(path.name)
-        refuse_if_other(path, part, found, chunk)
-        assert chunk is not None
-        done[chunk] = part
-    for path in sorted(grasps_dir.glob("*.npz")):
-        got = read(path)
-        if got is None:
-            continue
-        part, found = got
-        chunk = by_name.get(path.name.split(".")[0] + ".npz")
-        refuse_if_other(path, part, found, chunk)
-        assert chunk is not None
-        pose_index = found.get("grasp")
-        if chunk in done:  # the chunk was saved whole just before an interruption
-            path.unlink(missing_ok=True)
-        elif (len(part) != 1 or not isinstance(pose_index, int)
-              or path.name != chunk.grasp_filename(pose_index)
-              or not chunk.start <= pose_index < chunk.stop):
-            warnings.warn(f"redoing unreadable grasp {path}: not one grasp of its chunk",
-                          stacklevel=3)
-            path.unlink(missing_ok=True)
-        else:
-            partial.setdefault(chunk, {})[pose_index] = part
-    return done, partial
-
-
-def _resume_finished(out: Path, meta: dict[str, Any]) -> GraspDatabase:
-    """``resume`` of a sweep that already completed: check it fits, run nothing."""
-    db = load(out, check=False)
-    problems = provenance.describe_mismatch(db.metadata, meta, RESUME_KEYS)
-    if problems:
-        raise ResumeError(
-            f"{out} is complete but was collected with "
-            + "; ".join(problems)
-            + f"; drop {option('resume')} to collect it again"
-        )
-    return db
-
-
-def _refuse_overwrite(out: Path) -> None:
-    """An existing output is replaced only when asked: a sweep is no way to lose a file."""
-    try:
-        what = f"a grasp database of {len(load(out, check=False))} grasps"
-    except GraspDatabaseError:
-        what = "a file that is not a grasp database"
-    raise OutputPathError(
-        f"{out} already exists ({what}); pass {option('force')} to replace it, "
-        f"or choose another {option('out', None)}"
-    )
-
-
-def _has_saved_work(parts: Path) -> bool:
-    return any(parts.glob("*.npz")) or any((parts / GRASPS_DIR).glob("*.npz"))
 
 
 # --------------------------------------------------------------------------- sweep
