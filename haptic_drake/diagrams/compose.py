@@ -39,13 +39,18 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
                    strategy: str = "passive", predictions: PosePredictions | None = None,
                    yaws: np.ndarray | GraspCandidates | None = None,
                    name: str = "exploration_controller",
-                   object_yaw: Any = None, yaw_classes: int = 0) -> ExplorationController:
+                   object_yaw: Any = None, yaw_classes: int = 0,
+                   avoid_misses: bool = False, miss_table: np.ndarray | None = None,
+                   miss_risk: float = 0.05) -> ExplorationController:
     """An ExplorationController following ``classifier``'s belief and the station's
     ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
     passive draws from (default: the predictions' ring, else a 1-degree ring).
     ``object_yaw``: another output port to take the object's yaw from (a
     PoseBeliefClassifier's ``object_yaw``; then it is connected by the caller once it
-    exists: pass ``"later"``)."""
+    exists: pass ``"later"``). ``avoid_misses``: the controller also reads the station's
+    ``contacts`` and ``grasp_count`` and does not choose again an action that missed,
+    nor (with a ``miss_table``) a grasp the training predicts to miss with a chance
+    above ``miss_risk`` (``loop.avoid_misses``, ``loop.miss_risk``)."""
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     s = station.schedule
@@ -56,8 +61,12 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
                           "station takes no hand.action_command: it could grasp only action 0")
     controller = builder.AddNamedSystem(name, ExplorationController(
         strategy, len(classifier.objects), yaws, predictions,
-        period=s.period, offset=s.choose_offset, yaw_classes=yaw_classes))
+        period=s.period, offset=s.choose_offset, yaw_classes=yaw_classes,
+        avoid_misses=avoid_misses, miss_table=miss_table, miss_risk=miss_risk))
     builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
+    if avoid_misses:
+        for port in ("contacts", "grasp_count"):
+            builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
     if object_yaw is None:
         builder.Connect(station.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
     elif object_yaw != "later":

@@ -81,7 +81,7 @@ def build_physics_loop_diagram(
     yaws: np.ndarray | None = None, config: GraspConfig | None = None,
     loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
     pose_table: PoseTable | None = None, pose_source: str = "sensor",
-    pose_config: PoseBeliefConfig | None = None,
+    pose_config: PoseBeliefConfig | None = None, miss_table: np.ndarray | None = None,
 ) -> PhysicsLoopDiagram:
     """A :class:`~haptic_drake.sim.station.GraspStation` on ``object_name`` (plant, hand,
     wrist, table, object, BarrettHandDriver, GraspCycler, ContactExtractor,
@@ -96,7 +96,10 @@ def build_physics_loop_diagram(
     With a ``pose_table`` a PoseBeliefClassifier runs beside the classifier (the hand yaw
     of each grasp: the controller's command, which the wrist holds); with
     ``pose_source="touch"`` it feeds the controller's ``object_yaw`` and the station is
-    built without the ObjectYawSensor."""
+    built without the ObjectYawSensor. With ``loop.avoid_misses`` (``keep``) the
+    controller reads the station's contacts and avoids actions that missed and, with a
+    ``miss_table`` (:func:`~haptic_drake.exploration.predictions.ring_misses`), grasps
+    the training predicts to miss."""
     validate_pose_source(pose_source)
     if pose_source == "touch" and pose_table is None:
         raise ConfigError("pose source touch needs a pose table")
@@ -117,7 +120,9 @@ def build_physics_loop_diagram(
 
     controller = add_controller(builder, station, classifier, strategy, predictions, yaws,
                                 object_yaw="later" if touch else None,
-                                yaw_classes=yaw_classes(pose_table, pose_source, pose_config))
+                                yaw_classes=yaw_classes(pose_table, pose_source, pose_config),
+                                avoid_misses=bool(loop.avoid_misses), miss_table=miss_table,
+                                miss_risk=loop.miss_risk)
     pose = None
     if pose_table is not None:
         from haptic_drake.diagrams.pose import add_pose_classifier
@@ -188,14 +193,14 @@ class PhysicsLoopRunner:
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
                                "object": [], "walls": [], "clock": time.perf_counter(),
-                               "actions": [], "unknown": []}
+                               "actions": [], "unknown": [], "fingers": []}
 
         def partial(used: int) -> TrialResult:
             return TrialResult(
                 object=self.object_id, objects=p.classifier.objects, decision=-1,
                 grasps=used, poses_deg=list(log["poses"]), beliefs=list(log["beliefs"]),
                 object_poses=list(log["object"]), wall_times_s=list(log["walls"]),
-                actions=list(log["actions"]),
+                actions=list(log["actions"]), fingers=list(log["fingers"]),
                 unknown_beliefs=list(log["unknown"]),
             )
 
@@ -215,6 +220,7 @@ class PhysicsLoopRunner:
                 plant_ctx = scene.plant.GetMyContextFromRoot(root_context)
                 self.last_read_positions = scene.plant.GetPositions(plant_ctx).copy()
                 self.last_read_contacts = p.cycler.GetOutputPort("read_contacts").Eval(cycler_ctx)
+                log["fingers"].append(int(self.last_read_contacts.num_valid))
             ctx = p.classifier.GetMyContextFromRoot(root_context)
             used = p.classifier.grasps_used(ctx)
             if used > len(log["beliefs"]):
@@ -249,8 +255,16 @@ class PhysicsLoopRunner:
         used = p.classifier.grasps_used(ctx)
         return replace(partial(used), decision=p.classifier.decision(ctx),
                        poses_deg=log["poses"][:used], object_poses=log["object"][:used],
+                       fingers=log["fingers"][:used],
                        grasps_ignored=p.classifier.grasps_ignored(ctx),
                        **self._pose_fields(log["object"][:used]))
+
+    def object_pose(self) -> list[float]:
+        """Where the object is now (X_WO as in ``TrialResult.object_poses``): after a run,
+        where the run left it."""
+        scene = self.parts.scene
+        plant_context = scene.plant.GetMyContextFromRoot(self.simulator.get_context())
+        return _pose_row(scene.plant.GetFreeBodyPose(plant_context, scene.object_body))
 
     def _pose_fields(self, object_poses: list[list[float]]) -> dict[str, Any]:
         from haptic_drake.diagrams.pose import pose_fields
@@ -262,6 +276,17 @@ class PhysicsLoopRunner:
         truth = np.radians(object_poses[-1][5]) if object_poses else None
         return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
                            truth, p.pose_source)
+
+
+def _miss_table(train_dbs: Sequence[Any], recognizer: Recognizer,
+                loop: LoopCycleConfig | None) -> np.ndarray | None:
+    """Which trained grasps missed their object (:func:`ring_misses`), for a loop that
+    avoids misses and a training set with a ring of every object; else None."""
+    from haptic_drake.diagrams.training import pose_ring
+    from haptic_drake.exploration.predictions import ring_misses
+
+    ring = pose_ring(train_dbs, recognizer.objects) if loop and loop.avoid_misses else None
+    return None if ring is None else ring_misses(ring, tuple(recognizer.objects))
 
 
 @dataclass(frozen=True)
@@ -302,6 +327,7 @@ def make_physics_loop(
         table = train_pose_table(recognizer, train_dbs, train_seed, pose_config)
     parts = build_physics_loop_diagram(recognizer, object_name, strategy, predictions,
                                        threshold, yaws, grasp_config, loop, meshcat,
-                                       table, pose_source or "sensor", pose_config)
+                                       table, pose_source or "sensor", pose_config,
+                                       _miss_table(train_dbs, recognizer, loop))
     runner = PhysicsLoopRunner(parts, realtime_rate=1.0 if meshcat is not None else 0.0)
     return PhysicsSetup(runner, config, strategy, threshold)

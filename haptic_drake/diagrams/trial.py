@@ -29,6 +29,9 @@ class TrialResult:
     grasps_ignored: int = 0
     """Grasps with fewer than two valid fingers: no evidence, the belief left unchanged
     (the classifier's ``grasps_ignored``)."""
+    fingers: list[int] = field(default_factory=list)
+    """Physics only: how many fingers touched the object at each grasp's read (valid
+    contacts, 0-3)."""
     wall_times_s: list[float] = field(default_factory=list)
     """Physics only: wall-clock seconds from one classifier update to the next (the first
     from the run's start): one loop cycle per grasp but the first."""

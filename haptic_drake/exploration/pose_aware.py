@@ -78,11 +78,12 @@ def _expected(scores: np.ndarray, yaws: np.ndarray, theta: np.ndarray, t_map: in
 
 def choose_under_pose_belief(
     strategy: str, belief: np.ndarray, predictions: PosePredictions, visits: np.ndarray,
-    rng: np.random.Generator, pose_belief: np.ndarray,
+    rng: np.random.Generator, pose_belief: np.ndarray, allowed: np.ndarray | None = None,
 ) -> tuple[int, float]:
     """``(ring pose index, hand yaw rad)`` of the next grasp: the allowed candidate with
     the best score expected over ``pose_belief`` (M, Y over yaws 2 pi t / Y); ``belief``
-    (M) is the classifier's, which names o', o'' and weighs the hypotheses."""
+    (M) is the classifier's, which names o', o'' and weighs the hypotheses; ``allowed``
+    (a mask over the candidates, None: all) as :func:`~.strategies.candidates`."""
     belief = np.asarray(belief, dtype=float)
     joint = np.asarray(pose_belief, dtype=float)
     Y = joint.shape[1]
@@ -107,5 +108,5 @@ def choose_under_pose_belief(
         idx = np.flatnonzero(actions == a)
         e = _expected(score[:, idx], yaws[idx], theta, t_map, q)
         expected[idx] = e[0] if strategy == "active" else -weights[used] @ e
-    k = _best(expected, candidates(visits), rng)
+    k = _best(expected, candidates(visits, allowed), rng)
     return k, float(np.mod(theta[t_map] + yaws[k], 2.0 * np.pi))

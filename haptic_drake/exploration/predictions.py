@@ -54,6 +54,14 @@ def ring_candidates(db: Any, objects: tuple[str, ...]) -> tuple[GraspCandidates,
     return GraspCandidates(np.radians(relative[0]), cand_actions), rows
 
 
+def ring_misses(db: Any, objects: tuple[str, ...]) -> np.ndarray:
+    """``(C, M)``: whether each object's recorded grasp at each ring candidate (the order
+    of :func:`ring_candidates`) had fewer than two valid fingers: a grasp that misses it
+    (the tripod closes past the golf ball and the racquetball at every yaw)."""
+    _, rows = ring_candidates(db, objects)
+    return (np.asarray(db.valid)[rows].sum(axis=-1) < 2).T
+
+
 def predict_pose_likelihoods(recognizer: Recognizer, db: Any, seed: int) -> PosePredictions:
     """P(Z(phi) | o) for every ring candidate phi (a yaw, with an action) and hypothesis
     h, with fresh noise (the hand reading's from a stream of its own)."""

@@ -17,6 +17,12 @@ at which o''s own grasp would best tell o' from o''.
 Greedy-trap guard: a pose already visited is not chosen again until every pose has been
 (with the vote-ratio likelihood at high noise, a greedy rule can otherwise keep choosing
 the one pose whose evidence misleads, and march to a wrong object or run out of budget).
+
+Misses (``allowed``, from :func:`allowed_by_misses` and :func:`allowed_by_risk`): where a
+run counts the grasps each action gave with fewer than two fingers on the object, only
+the candidates of the least-missed actions are chosen from, and among those only the
+ones the training grasps do not predict to miss the likely objects (every candidate
+while nothing rules one out, so the draws are the same as without).
 """
 
 from __future__ import annotations
@@ -77,14 +83,44 @@ class PosePredictions:
         return GraspCandidates(np.asarray(self.yaws, dtype=float), actions)
 
 
-def candidates(visits: np.ndarray) -> np.ndarray:
-    """Poses allowed next: the least-visited ones (no pose twice before all once)."""
-    return np.flatnonzero(visits == visits.min())
+def allowed_by_misses(actions: np.ndarray, misses: np.ndarray) -> np.ndarray | None:
+    """The candidates a run may choose from after ``misses[a]`` grasps of action ``a``
+    gave fewer than two fingers on the object: those of the least-missed actions (an
+    action that missed is not chosen again while another missed less; when every action
+    has missed as often, all are tried again). None: all of them (nothing missed more)."""
+    misses = np.asarray(misses, dtype=float)
+    fewest = misses[np.asarray(actions, dtype=np.int64)] == misses.min()
+    return None if fewest.all() else fewest
 
 
-def passive(visits: np.ndarray, rng: np.random.Generator) -> int:
-    """Paper Eq. 5: a trained pose uniformly at random (repeats allowed, as the paper)."""
-    return int(rng.integers(visits.size))
+def allowed_by_risk(risk: np.ndarray, bound: float,
+                    allowed: np.ndarray | None = None) -> np.ndarray | None:
+    """Among ``allowed`` (None: all), the candidates whose predicted chance of a miss
+    ``risk`` (the belief-weighted share of trained objects whose recorded grasp there
+    had fewer than two fingers) is at most ``bound``; when none is, the least risky.
+    None: all of them."""
+    pool = np.ones(np.size(risk), dtype=bool) if allowed is None else np.asarray(allowed, bool)
+    risk = np.asarray(risk, dtype=float)
+    ok = pool & (risk <= max(bound, float(risk[pool].min())) + 1e-12)
+    return None if ok.all() else ok
+
+
+def candidates(visits: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
+    """Poses allowed next: the least-visited ones (no pose twice before all once) among
+    ``allowed`` (a boolean mask; None: every pose)."""
+    pool = np.arange(visits.size) if allowed is None else np.flatnonzero(allowed)
+    seen = visits[pool]
+    return pool[seen == seen.min()]
+
+
+def passive(visits: np.ndarray, rng: np.random.Generator,
+            allowed: np.ndarray | None = None) -> int:
+    """Paper Eq. 5: a trained pose uniformly at random (repeats allowed, as the paper),
+    among ``allowed`` (None: every pose; one draw either way)."""
+    if allowed is None:
+        return int(rng.integers(visits.size))
+    pool = np.flatnonzero(allowed)
+    return int(pool[rng.integers(pool.size)])
 
 
 def _best(score: np.ndarray, allowed: np.ndarray, rng: np.random.Generator) -> int:
@@ -96,13 +132,13 @@ def _best(score: np.ndarray, allowed: np.ndarray, rng: np.random.Generator) -> i
 
 def active(
     belief: np.ndarray, predictions: PosePredictions, visits: np.ndarray,
-    rng: np.random.Generator,
+    rng: np.random.Generator, allowed: np.ndarray | None = None,
 ) -> int:
     """Paper Eq. 6-7: maximise P(Z(phi)|o') - P(Z(phi)|o'') under hypothesis o'."""
     top, second = np.argsort(-np.asarray(belief), kind="stable")[:2]
     L = predictions.likelihood
     score = L[:, top, top] - L[:, top, second]
-    return _best(score, candidates(visits), rng)
+    return _best(score, candidates(visits, allowed), rng)
 
 
 def expected_entropy(belief: np.ndarray, likelihood: np.ndarray) -> np.ndarray:
@@ -117,21 +153,23 @@ def expected_entropy(belief: np.ndarray, likelihood: np.ndarray) -> np.ndarray:
 
 def infogain(
     belief: np.ndarray, predictions: PosePredictions, visits: np.ndarray,
-    rng: np.random.Generator,
+    rng: np.random.Generator, allowed: np.ndarray | None = None,
 ) -> int:
     """The pose with the largest expected information gain (least expected entropy)."""
     belief = np.asarray(belief, dtype=float)
-    return _best(-expected_entropy(belief, predictions.likelihood), candidates(visits), rng)
+    return _best(-expected_entropy(belief, predictions.likelihood), candidates(visits, allowed),
+                 rng)
 
 
 def choose_pose(
     strategy: str, belief: np.ndarray, predictions: PosePredictions | None,
-    visits: np.ndarray, rng: np.random.Generator,
+    visits: np.ndarray, rng: np.random.Generator, allowed: np.ndarray | None = None,
 ) -> int:
-    """The next trained pose index. The first grasp is always random (paper IV-C)."""
+    """The next trained pose index, among ``allowed`` (None: any). The first grasp is
+    always random (paper IV-C)."""
     if strategy == "passive" or visits.sum() == 0:
-        return passive(visits, rng)
+        return passive(visits, rng, allowed)
     if predictions is None:
         raise ConfigError(f"exploration {strategy!r} needs pose predictions")
     rule = active if strategy == "active" else infogain
-    return rule(belief, predictions, visits, rng)
+    return rule(belief, predictions, visits, rng, allowed)

@@ -220,6 +220,24 @@ class LoopCycleConfig:
     whole lowering: carried in 16/64 s the 200 mm wood block, held near its top, swung
     over (tilt 90 deg, 22 of 30 three-finger grasps); in 24/64 s it stays within 9 deg
     (30 of 30; benchmarks/README.md)."""
+    avoid_misses: Optional[bool] = None
+    """Don't grasp again with an action that missed: the ExplorationController counts,
+    for each action, the grasps read with fewer than two valid fingers (what the hand
+    measured) and chooses only among the least-missed actions (all again once every
+    action missed as often). A miss of a free object pushes it: the tripod closes past
+    the golf ball and the racquetball (0 fingers at every yaw, as in the database) and
+    F3, touching first, rolls the ball away at 0.2-0.4 m/s, 140-270 mm before it stops
+    or off the table. With a ring among the training databases it also does not choose
+    a grasp the training predicts to miss: where the trained objects' recorded grasps
+    there, weighted by the belief, had fewer than two fingers with a chance above
+    ``miss_risk``. None (the default): on for ``keep`` (:func:`loop_for`), off for
+    ``reset`` and ``shuffle`` (the object is put back)."""
+    miss_risk: float = 0.05
+    """With ``avoid_misses``: the largest predicted chance of a miss a grasp is chosen
+    with (when every candidate's is larger, the least risky). Over ycb20 the tripod
+    misses 2 of the 20 objects (0.1 before the first grasp): one miss can cost the object
+    (the golf ball rolled off the table after one), so it waits until the belief rules
+    the small balls out."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -230,6 +248,8 @@ class LoopCycleConfig:
             _check_time(name, getattr(self, name), time_step)
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
+        if not 0.0 <= self.miss_risk <= 1.0:
+            raise ConfigError(f"loop.miss_risk must be in [0, 1], got {self.miss_risk:g}")
         if self.place_margin < 0:
             raise ConfigError(f"loop.place_margin must be >= 0, got {self.place_margin:g} m")
         if self.place_search < 0:
@@ -273,15 +293,17 @@ class LoopCycleConfig:
 
 
 def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
-    """``loop`` with its unset levers (``place``, ``follow``: None) decided for a run with
-    ``between``: on for ``keep`` (the object stays where the hand left it, so the hand
-    puts it down, at home, and follows it, as a robot does), off for ``reset`` and ``shuffle``
+    """``loop`` with its unset levers (``place``, ``follow``, ``avoid_misses``: None)
+    decided for a run with ``between``: on for ``keep`` (the object stays where the hand
+    left it, so the hand puts it down, at home, follows it and does not try again an
+    action that missed it, as a robot does), off for ``reset`` and ``shuffle``
     (the world puts it back; their runs stay what they were)."""
     keep = between == "keep"
     place = keep if loop.place is None else loop.place
     follow = keep if loop.follow is None else loop.follow
     home = keep and place and follow if loop.place_home is None else loop.place_home
-    return replace(loop, place=place, follow=follow, place_home=home)
+    avoid = keep if loop.avoid_misses is None else loop.avoid_misses
+    return replace(loop, place=place, follow=follow, place_home=home, avoid_misses=avoid)
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:
@@ -360,6 +382,22 @@ def gentle_open(s: float, motor: np.ndarray, speed: float, slow_times: np.ndarra
     return np.where(s < slow_times, np.maximum(motor - speed * max(s, 0.0), 0.0), 0.0)
 
 
+def close_together(tau: float, cycle: GraspCycleConfig, grip: np.ndarray, speed: float,
+                   step: float) -> np.ndarray:
+    """The grip command ``tau`` s into a grasp cycle, with its close (a step to closed)
+    made a ramp at the motors' full ``speed`` (rad/s) that leads by two plant ``step``s:
+    a finger that starts from open moves exactly as on the step (its motor slews at
+    full speed either way), one still opening from the last grasp (after the gentle
+    release F3 can be 0.1 rad from open at the close) joins the others instead of
+    leading them and pushing the object alone."""
+    if not cycle.close_start <= tau < cycle.read_time:
+        return grip
+    ramp = speed * (tau - cycle.close_start + 2.0 * step)
+    out = grip.copy()
+    out[:3] = np.minimum(grip[:3], ramp)
+    return out
+
+
 def place_setpoints(
     s: float, timing: LoopTiming, approach: ApproachConfig, yaw: float, depth: float,
     offset: float = 0.0, bound: float | None = None, open_from: np.ndarray | None = None,
@@ -407,7 +445,7 @@ def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
     yaw_from: float, yaw_to: float, place_depth: float = 0.0,
     offset: float = 0.0, slide_from: float | None = None, place_bound: float | None = None,
-    open_from: np.ndarray | None = None,
+    open_from: np.ndarray | None = None, close_speed: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
     the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
@@ -415,7 +453,9 @@ def loop_setpoints(
     cycle's wrist offset (the measured height, m along the approach); ``slide_from``:
     where the wrist was at the latch (default: lifted above this cycle's start, ``offset
     - lift``), from where it moves there while turning; ``open_from``: the gentle
-    release's measured motor angles (:func:`place_setpoints`)."""
+    release's measured motor angles (:func:`place_setpoints`); ``close_speed``: (the
+    motors' full speed, the plant step), the fingers close together
+    (:func:`close_together`)."""
     loop, cycle = timing.loop, timing.cycle
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     lifted = offset - lift
@@ -423,7 +463,10 @@ def loop_setpoints(
         if loop.place and u >= timing.read:
             return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset,
                                    place_bound, open_from)
-        return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
+        grip, wrist = cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
+        if close_speed is not None:
+            grip = close_together(u - timing.grasp_start, cycle, grip, *close_speed)
+        return grip, wrist
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
         yaw = yaw_from + (yaw_to - yaw_from) * s
@@ -541,7 +584,8 @@ class GraspCycler(LeafSystem):
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
         the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
         actions (default: the approach alone) and ``start_offset`` the wrist offset of
-        the start state (m).
+        the start state (m); ``finger_speed`` the driver's full finger speed (rad/s): with
+        ``loop.place`` the fingers then close together (:func:`close_together`).
 
     The run starts with the hand lifted at yaw 0 (``wrist_approach = start_offset -
     lift``): the state before the first latch holds it there.
@@ -549,7 +593,8 @@ class GraspCycler(LeafSystem):
 
     def __init__(self, cycle: GraspCycleConfig, loop: LoopCycleConfig,
                  approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0,
-                 plan: ActionPlan | None = None, start_offset: float = 0.0):
+                 plan: ActionPlan | None = None, start_offset: float = 0.0,
+                 finger_speed: float | None = None):
         super().__init__()
         cycle.validate()
         if cycle.settle is not None:
@@ -557,6 +602,9 @@ class GraspCycler(LeafSystem):
                               "closed loop reads at its fixed schedule: leave cycle.settle null")
         loop.validate(time_step)
         self._timing = LoopTiming(loop, cycle)
+        # With the place (its gentle release), the fingers close together (close_together).
+        self._close_speed = ((float(finger_speed), float(time_step))
+                             if loop.place and finger_speed is not None else None)
         self._approach, self._lift = approach, float(lift)
         self.plan = plan or ActionPlan(approach)
         self._yaw_in = self.DeclareVectorInputPort("grasp_yaw", 1)
@@ -768,7 +816,8 @@ class GraspCycler(LeafSystem):
         open_from = context.get_discrete_state(self._open_from).get_value()
         return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
                               lift, yaw_from, yaw_to, stop, offset, slide_from,
-                              bound if force else None, open_from[:6] if open_from[6] else None)
+                              bound if force else None, open_from[:6] if open_from[6] else None,
+                              self._close_speed)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])

@@ -129,7 +129,7 @@ class GraspStation(Diagram):
             plant, scene.hand, config.scene.hand, initial_motor=np.array([0.0, 0.0, 0.0, spread])))
         cycler = builder.AddNamedSystem(
             "grasp_cycler", GraspCycler(config.cycle, loop, scene.approach, lift, plant.time_step(),
-                                        plan, start_offset)
+                                        plan, start_offset, config.scene.hand.finger_speed)
         )
         extractor = builder.AddNamedSystem(
             "contact_extractor",
