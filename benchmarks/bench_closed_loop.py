@@ -4,6 +4,7 @@ recognition against replay on the same settings.
     nice python benchmarks/bench_closed_loop.py --timing --objects mug,foam_brick --grasps 6
     nice python benchmarks/bench_closed_loop.py --trials --seeds 5 --between shuffle
     nice python benchmarks/bench_closed_loop.py --trials --seeds 5 --between keep
+    nice python benchmarks/bench_closed_loop.py --keep-balls --seeds 3 --grasps 30
 
 ``--timing``: per object, the median wall time of (a) the plain grasp cycle
 (``GraspRunner.run``: the cycle's ``duration`` simulated, as benchmarks/bench_grasp.py),
@@ -21,6 +22,13 @@ three fingers.
 the replay diagram on the ring (the grasps trained on) and on the held-out database:
 grasps to decision, decisions, errors. Each trial is what ``identify --physics`` and
 ``identify --replay`` run, on their default databases (the policy ring and held-out).
+``--keep-balls``: the golf ball, racquetball, tennis ball and softball (``--objects``),
+``--seeds`` keep runs each of ``--grasps`` grasps through ``identify --physics``'s own
+function (passive, the default databases, the exploration choosing among all three
+actions; a run that decides sooner is continued in its own simulator, which goes on
+grasping): per run the fingers on every grasp and where the ball went; then per ball and
+action the grasps made with it and how many had two and three fingers on the ball.
+
 Prints Markdown tables. (``--timing`` and ``--drift`` build the loop's physics by hand,
 on the paper ring, as measured before the station: benchmarks/README.md.)
 """
@@ -268,14 +276,84 @@ def trials(objects: str, seeds: int, between: str, budget: int, threshold: float
               f"{sum(t.decided for t in runs)} | {wrong} |")
 
 
+BALLS = "golf_ball,racquetball,tennis_ball,softball"
+ACTION_NAMES = ("spread0", "spread30", "tripod")
+
+
+def continued(setup, result, grasps: int) -> tuple[list[int], list[int], list[np.ndarray]]:
+    """Fingers and action of each of ``grasps`` grasps, and the object's centre before
+    each and after the last (put down and let go): the run's own, and for a run that
+    decided sooner the grasps its diagram goes on making (only the runner's stop is gone)."""
+    runner = setup.runner
+    cycler, sim = runner.parts.cycler, runner.simulator
+    t = cycler.timing
+    fingers, actions = list(result.fingers), list(result.actions)
+    centres = [centre_of(runner, pose) for pose in result.object_poses]
+    cycler_context = cycler.GetMyContextFromRoot(sim.get_context())
+    while len(fingers) < grasps:
+        latch = len(fingers) * t.period + t.first_latch
+        sim.AdvanceTo(latch + 1.0 / 512)
+        centres.append(runner.object_centre())
+        actions.append(cycler.action(cycler_context))
+        sim.AdvanceTo(latch + t.read + 1.0 / 512)
+        fingers.append(cycler.GetOutputPort("read_contacts").Eval(cycler_context).num_valid)
+    sim.AdvanceTo(grasps * t.period)
+    return fingers, actions, [*centres, runner.object_centre()]
+
+
+def centre_of(runner, pose: list[float]) -> np.ndarray:
+    """The object's centre (W, m) with it at ``pose`` (a ``TrialResult.object_poses`` row)."""
+    from haptic_drake.sim.pose_sensor import object_axis_point
+
+    scene = runner.parts.scene
+    R = RollPitchYaw(np.radians(pose[3:])).ToRotationMatrix().matrix()
+    point = object_axis_point(scene.plant, scene.scene_graph, scene.object_body)
+    return np.asarray(pose[:3]) + R @ point
+
+
+def keep_balls(objects: str, seeds: int, grasps: int) -> None:
+    """Keep runs of the balls through ``identify --physics``: two fingers on every grasp?"""
+    half = 0.5 * GraspConfig().scene.table.size_x
+    print(f"keep, passive, threshold 0.999999, {grasps} grasps, seeds 0..{seeds - 1}\n")
+    print("| object | seed | grasps per action (spread0, spread30, tripod) | >= 2 fingers | "
+          "3 fingers | decided at | largest / last distance from home mm | on the table |")
+    print("|---|---|---|---|---|---|---|---|")
+    per_action: dict[tuple[str, int], list[int]] = {}
+    for info in resolve_objects(objects):
+        for seed in range(seeds):
+            result, setup = identify_in_physics_from_files(
+                info.ycb_id, seed=seed, budget=grasps, threshold=0.999999, between="keep")
+            fingers, actions, centres = continued(setup, result, grasps)
+            for a, n in zip(actions, fingers):
+                per_action.setdefault((info.ycb_id, a), []).append(n)
+            far = [1000.0 * float(np.hypot(*c[:2])) for c in centres]
+            last = centres[-1]
+            on = 0.0 < last[2] < info.height and bool(np.all(np.abs(last[:2]) < half))
+            counts = ", ".join(str(actions.count(a)) for a in range(len(ACTION_NAMES)))
+            decided = result.grasps if result.decided else "-"
+            print(f"| {info.ycb_id} | {seed} | {counts} | {sum(n >= 2 for n in fingers)}/{grasps} | "
+                  f"{sum(n == 3 for n in fingers)}/{grasps} | {decided} | {max(far):.0f} / "
+                  f"{far[-1]:.0f} | {'yes' if on else 'no'} |", flush=True)
+    print("\n| object | action | grasps | >= 2 fingers | 3 fingers |")
+    print("|---|---|---|---|---|")
+    for info in resolve_objects(objects):
+        for a, name in enumerate(ACTION_NAMES):
+            n = per_action.get((info.ycb_id, a), [])
+            print(f"| {info.ycb_id} | {name} | {len(n)} | {sum(x >= 2 for x in n)} | "
+                  f"{sum(x == 3 for x in n)} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--timing", action="store_true")
     parser.add_argument("--trials", action="store_true")
     parser.add_argument("--drift", action="store_true")
-    parser.add_argument("--objects", default="paper5", help=OBJECT_SET_HELP)
-    parser.add_argument("--grasps", type=int, default=6, help="grasps per object (--timing)")
+    parser.add_argument("--keep-balls", action="store_true")
+    parser.add_argument("--objects", default=None, help=OBJECT_SET_HELP + " (default paper5; "
+                        "--keep-balls: the four small balls)")
+    parser.add_argument("--grasps", type=int, default=None,
+                        help="grasps per object (--timing: default 6; --keep-balls: 30)")
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--between", default="keep", choices=BETWEEN,
                         help="--trials: the object between grasps (default keep: with its "
@@ -288,13 +366,16 @@ def main() -> None:
                         help="training database (repeatable; --trials: default the one "
                         "identify uses for the objects; --timing: the paper ring)")
     args = parser.parse_args()
+    objects, grasps = args.objects or "paper5", args.grasps or 6
     print(f"machine: {machine()}\n")
     if args.timing:
-        timing(args.objects, args.grasps, args.train or [DATA / "grasps_ring360.npz"])
+        timing(objects, grasps, args.train or [DATA / "grasps_ring360.npz"])
     if args.drift:
-        drift(args.objects, args.grasps)
+        drift(objects, grasps)
+    if args.keep_balls:
+        keep_balls(args.objects or BALLS, args.seeds, args.grasps or 30)
     if args.trials:
-        trials(args.objects, args.seeds, args.between, args.budget, args.threshold,
+        trials(objects, args.seeds, args.between, args.budget, args.threshold,
                args.method, args.explorations, args.train)
 
 

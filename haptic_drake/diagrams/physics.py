@@ -266,6 +266,17 @@ class PhysicsLoopRunner:
         plant_context = scene.plant.GetMyContextFromRoot(self.simulator.get_context())
         return _pose_row(scene.plant.GetFreeBodyPose(plant_context, scene.object_body))
 
+    def object_centre(self) -> np.ndarray:
+        """Where the object's centre is now (x, y, z in W, m): the middle of its vertical
+        axis (:func:`~haptic_drake.sim.pose_sensor.object_axis_point`), whether it stands,
+        lies or has rolled."""
+        from haptic_drake.sim.pose_sensor import object_axis_point
+
+        scene = self.parts.scene
+        plant_context = scene.plant.GetMyContextFromRoot(self.simulator.get_context())
+        X_WO = scene.plant.GetFreeBodyPose(plant_context, scene.object_body)
+        return X_WO.multiply(object_axis_point(scene.plant, scene.scene_graph, scene.object_body))
+
     def _pose_fields(self, object_poses: list[list[float]]) -> dict[str, Any]:
         from haptic_drake.diagrams.pose import pose_fields
 

@@ -185,7 +185,7 @@ class LoopCycleConfig:
     object is, not about a fixed axis, as an arm over a table would. None (the
     default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
     ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
-    follow_lead: float = 32.0 / 64.0
+    follow_lead: float = 44.0 / 64.0
     """With ``place`` and ``follow``: follow a rolling object. A ball let go of rolls on
     at 5-65 mm/s (nothing in the simulation brakes a rolling sphere), 10-40 mm by the
     time the fingers close on it, so a hand centred where it was at the latch pushes it
@@ -193,7 +193,12 @@ class LoopCycleConfig:
     fingers at every grasp; benchmarks/README.md). The hand reads the object's centre
     over ``follow_lead_window`` before the latch and, when it moves steadily, its planar
     wrist moves on with that velocity for this long after the latch (s, on the plant's
-    step grid; 0: off), at most ``follow_lead_step`` in all."""
+    step grid; 0: off), at most ``follow_lead_step`` in all, and stops where a finger
+    first touches the object (the contacts the hand feels; it does not drag what it
+    holds). 44/64 s: until the fingers reach a small ball (0.67-0.72 s after the latch).
+    At 32/64 s a tennis ball rolling at 50 mm/s passed the hand's axis before they did,
+    was grasped 22 mm off centre and squeezed out while lowered (benchmarks/README.md,
+    "keep with every action")."""
     follow_lead_window: float = 8.0 / 64.0
     """The centre is read this long before the latch, half as long before and at it (s,
     a multiple of 2/512, at most the hold and rise before the latch); the object moves
@@ -482,19 +487,22 @@ def loop_setpoints(
     return open_grip, np.array([yaw_to, offset - lift * s, 0.0, -lift * ds / loop.rise_time])
 
 
-def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray) -> np.ndarray:
+def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray,
+                    lead: float | None = None) -> np.ndarray:
     """The planar wrist's desired state [x, y, vx, vy] ``u`` s after a latch that moves
     it from ``centre[:2]`` to ``centre[2:4]`` (m): while the hand turns, lifted clear,
     and on at the object's velocity ``centre[6:8]`` (m/s) for ``loop.follow_lead``; then,
     with ``loop.place_home``, from the read it carries the held object by
-    ``centre[4:6]`` over ``place_carry_time``."""
+    ``centre[4:6]`` over ``place_carry_time``. ``lead``: how long the lead lasts (s,
+    default ``loop.follow_lead``; the cycler stops it where a finger first touched)."""
     loop = timing.loop
+    lead = loop.follow_lead if lead is None else lead
     s, ds = smoothstep(u / loop.turn_time)
     step = centre[2:4] - centre[:2]
     at, rate = centre[:2] + step * s, step * (ds / loop.turn_time)
     if len(centre) > 6:  # the lead: on with the object's velocity
-        at = at + centre[6:8] * min(u, loop.follow_lead)
-        if u < loop.follow_lead:
+        at = at + centre[6:8] * min(u, lead)
+        if u < lead:
             rate = rate + centre[6:8]
     if len(centre) > 4 and u > timing.read:
         k, dk = smoothstep((u - timing.read) / loop.place_carry_time)
@@ -661,7 +669,10 @@ class GraspCycler(LeafSystem):
         # latch [x, y, x, y, read 0/1].
         self._centre_before = self.DeclareDiscreteState(np.zeros(5))
         self._lead = bool(loop.follow and loop.place and loop.follow_lead > 0)
+        # How long this cycle's lead lasts: follow_lead, or until a finger first touched.
+        self._lead_until = self.DeclareDiscreteState(np.array([loop.follow_lead]))
         if self._lead:
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_touch)
             w = loop.follow_lead_window
             self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch - w,
                                                     self._read_centre_first)
@@ -670,7 +681,8 @@ class GraspCycler(LeafSystem):
         self.DeclareVectorOutputPort(
             "planar_desired_state", 4, self._calc_planar,
             prerequisites_of_calc={self.time_ticket(), self.discrete_state_ticket(self._cycle),
-                                   self.discrete_state_ticket(self._centre)})
+                                   self.discrete_state_ticket(self._centre),
+                                   self.discrete_state_ticket(self._lead_until)})
 
     @property
     def timing(self) -> LoopTiming:
@@ -715,13 +727,25 @@ class GraspCycler(LeafSystem):
             centre = context.get_discrete_state(self._centre).get_value()
             loop = self._timing.loop
             # where the last cycle left the planar wrist
-            here = centre[2:4] + centre[4:6] + centre[6:8] * loop.follow_lead
+            lead = context.get_discrete_state(self._lead_until).get_value()[0]
+            here = centre[2:4] + centre[4:6] + centre[6:8] * lead
             now = self._centre_in.Eval(context)
             before = context.get_discrete_state(self._centre_before).get_value()
             velocity = (follow_velocity(before[:2], before[2:4], now, loop.follow_lead_window,
                                         loop.follow_lead, loop.follow_lead_step)
                         if self._lead and before[4] else np.zeros(2))
             state.set_value(self._centre, np.concatenate([here, now, np.zeros(2), velocity]))
+            state.set_value(self._lead_until, np.array([loop.follow_lead]))
+
+    def _watch_touch(self, context: Context, state: DiscreteValues) -> None:
+        # Every step while the hand leads: a finger touching the object (the contacts
+        # the hand feels) ends the lead there, so the hand does not drag what it holds.
+        u = context.get_time() - self.latch_time(context)
+        until = context.get_discrete_state(self._lead_until).get_value()[0]
+        if not self._timing.grasp_start <= u < until or not self._contacts_in.HasValue(context):
+            return
+        if self._contacts_in.Eval(context).num_valid > 0:
+            state.set_value(self._lead_until, np.array([u]))
 
     def _read_centre_first(self, context: Context, state: DiscreteValues) -> None:
         if self._centre_in.HasValue(context):
@@ -807,7 +831,8 @@ class GraspCycler(LeafSystem):
     def _calc_planar(self, context: Context, output: BasicVector) -> None:
         u = context.get_time() - self.latch_time(context)
         output.SetFromVector(planar_setpoint(
-            u, self._timing, context.get_discrete_state(self._centre).get_value()))
+            u, self._timing, context.get_discrete_state(self._centre).get_value(),
+            context.get_discrete_state(self._lead_until).get_value()[0]))
 
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
