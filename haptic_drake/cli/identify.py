@@ -373,7 +373,8 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
             "object_poses": [{"position": [round(v, 6) for v in pose[:3]],
                               "rpy_deg": [round(v, 4) for v in pose[3:]]}
                              for pose in trial.object_poses],
-            "wall_times_s": [round(w, 4) for w in trial.wall_times_s], **pose_json(trial),
+            "wall_times_s": [round(w, 4) for w in trial.wall_times_s],
+            "fingers": trial.fingers, **pose_json(trial),
         }, indent=2))
     else:
         print(format_physics_trial(trial, setup.threshold))

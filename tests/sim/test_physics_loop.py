@@ -298,9 +298,11 @@ def test_identify_physics_json_and_picture(tmp_path, capsys):
     assert code == 0 and out["correct"] and out["physics"] and out["between"] == "reset"
     for key in ("object", "method", "exploration", "likelihood", "threshold", "seed",
                 "decision", "decided", "correct", "grasps", "poses", "beliefs",
-                "objects", "budget", "train", "replay", "object_poses", "wall_times_s"):
+                "objects", "budget", "train", "replay", "object_poses", "wall_times_s",
+                "fingers"):
         assert key in out, key
     assert len(out["object_poses"]) == len(out["wall_times_s"]) == out["grasps"]
+    assert out["fingers"] == [3] * out["grasps"]  # the foam brick: three fingers on every grasp
     from PIL import Image
 
     image = np.asarray(Image.open(picture).convert("RGB"))
