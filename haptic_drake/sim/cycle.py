@@ -54,7 +54,9 @@ from haptic_drake.config import FINGER_REACH, ApproachConfig, GraspCycleConfig
 from haptic_drake.config_checks import check_fields
 from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import ConfigError
-from haptic_drake.sim.grasp import ActionPlan, cycle_setpoints, grip_setpoint, smoothstep
+from haptic_drake.sim.grasp import (
+    ActionPlan, close_together, cycle_setpoints, grip_setpoint, smoothstep,
+)
 from haptic_drake.sim.hand import GRIP_SIZE
 
 
@@ -194,11 +196,9 @@ class LoopCycleConfig:
     over ``follow_lead_window`` before the latch and, when it moves steadily, its planar
     wrist moves on with that velocity for this long after the latch (s, on the plant's
     step grid; 0: off), at most ``follow_lead_step`` in all, and stops where a finger
-    first touches the object (the contacts the hand feels; it does not drag what it
-    holds). 44/64 s: until the fingers reach a small ball (0.67-0.72 s after the latch).
-    At 32/64 s a tennis ball rolling at 50 mm/s passed the hand's axis before they did,
-    was grasped 22 mm off centre and squeezed out while lowered (benchmarks/README.md,
-    "keep with every action")."""
+    first touches the object (it does not drag what it holds). 44/64 s: until the
+    fingers reach a small ball; at 32/64 s a rolling tennis ball passed the hand's axis
+    first (benchmarks/README.md, "keep with every action")."""
     follow_lead_window: float = 8.0 / 64.0
     """The centre is read this long before the latch, half as long before and at it (s,
     a multiple of 2/512, at most the hold and rise before the latch); the object moves
@@ -226,23 +226,14 @@ class LoopCycleConfig:
     over (tilt 90 deg, 22 of 30 three-finger grasps); in 24/64 s it stays within 9 deg
     (30 of 30; benchmarks/README.md)."""
     avoid_misses: Optional[bool] = None
-    """Don't grasp again with an action that missed: the ExplorationController counts,
-    for each action, the grasps read with fewer than two valid fingers (what the hand
-    measured) and chooses only among the least-missed actions (all again once every
-    action missed as often). A miss of a free object pushes it: the tripod closes past
-    the golf ball and the racquetball (0 fingers at every yaw, as in the database) and
-    F3, touching first, rolls the ball away at 0.2-0.4 m/s, 140-270 mm before it stops
-    or off the table. With a ring among the training databases it also does not choose
-    a grasp the training predicts to miss: where the trained objects' recorded grasps
-    there, weighted by the belief, had fewer than two fingers with a chance above
-    ``miss_risk``. None (the default): on for ``keep`` (:func:`loop_for`), off for
-    ``reset`` and ``shuffle`` (the object is put back)."""
+    """The exploration does not choose again an action whose grasp had fewer than two
+    valid fingers (least-missed actions only), nor a grasp the training ring predicts
+    to miss with a belief-weighted chance above ``miss_risk``: a miss pushes a free
+    object away (the tripod rolls the golf ball 250 mm; docs/closed_loop.md). None (the
+    default): on for ``keep`` (:func:`loop_for`), off for ``reset`` and ``shuffle``."""
     miss_risk: float = 0.05
-    """With ``avoid_misses``: the largest predicted chance of a miss a grasp is chosen
-    with (when every candidate's is larger, the least risky). Over ycb20 the tripod
-    misses 2 of the 20 objects (0.1 before the first grasp): one miss can cost the object
-    (the golf ball rolled off the table after one), so it waits until the belief rules
-    the small balls out."""
+    """With ``avoid_misses``: the largest predicted chance of a miss chosen (the least
+    risky when every one is larger); the tripod's over ycb20 is 0.1 at the first grasp."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -385,22 +376,6 @@ def gentle_open(s: float, motor: np.ndarray, speed: float, slow_times: np.ndarra
     below 0) for each finger's ``slow_times`` (:func:`slow_open_times`), then 0 (the
     driver opens it at its full speed)."""
     return np.where(s < slow_times, np.maximum(motor - speed * max(s, 0.0), 0.0), 0.0)
-
-
-def close_together(tau: float, cycle: GraspCycleConfig, grip: np.ndarray, speed: float,
-                   step: float) -> np.ndarray:
-    """The grip command ``tau`` s into a grasp cycle, with its close (a step to closed)
-    made a ramp at the motors' full ``speed`` (rad/s) that leads by two plant ``step``s:
-    a finger that starts from open moves exactly as on the step (its motor slews at
-    full speed either way), one still opening from the last grasp (after the gentle
-    release F3 can be 0.1 rad from open at the close) joins the others instead of
-    leading them and pushing the object alone."""
-    if not cycle.close_start <= tau < cycle.read_time:
-        return grip
-    ramp = speed * (tau - cycle.close_start + 2.0 * step)
-    out = grip.copy()
-    out[:3] = np.minimum(grip[:3], ramp)
-    return out
 
 
 def place_setpoints(

@@ -60,6 +60,22 @@ def grip_setpoint(tau: float, cycle: GraspCycleConfig, approach: ApproachConfig)
     return np.array([motor, motor, motor, math.radians(approach.spread_deg)])
 
 
+def close_together(tau: float, cycle: GraspCycleConfig, grip: np.ndarray, speed: float,
+                   step: float) -> np.ndarray:
+    """The grip command ``tau`` s into a grasp cycle, with its close (a step to closed)
+    made a ramp at the motors' full ``speed`` (rad/s) that leads by two plant ``step``s:
+    a finger that starts from open moves exactly as on the step (its motor slews at
+    full speed either way), one still opening from the last grasp (after the gentle
+    release F3 can be 0.1 rad from open at the close) joins the others instead of
+    leading them and pushing the object alone."""
+    if not cycle.close_start <= tau < cycle.read_time:
+        return grip
+    ramp = speed * (tau - cycle.close_start + 2.0 * step)
+    out = grip.copy()
+    out[:3] = np.minimum(grip[:3], ramp)
+    return out
+
+
 def wrist_setpoint(
     tau: float, cycle: GraspCycleConfig, approach: ApproachConfig, yaw: float,
     offset: float = 0.0,

@@ -17,7 +17,7 @@ from haptic_drake.exploration.strategies import (
     candidates,
     passive,
 )
-from haptic_drake.sim.cycle import close_together
+from haptic_drake.sim.grasp import close_together
 from tests.exploration.test_controller import update
 
 ACTIONS = np.array([0, 0, 1, 1, 2, 2])
