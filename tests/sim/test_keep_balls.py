@@ -74,3 +74,28 @@ def test_after_a_gentle_release_the_fingers_close_together():
     pc = plant.GetMyContextFromRoot(context)
     q = [plant.GetJointByName(f"{f}_proximal_joint", hand).get_angle(pc) for f in ("F1", "F2", "F3")]
     assert max(q) - min(q) < 0.002, q
+
+
+def test_a_close_from_open_is_the_step_close_exactly():
+    """The ramp leads the motors by two steps: fingers that start from open (the first
+    grasp, as every database grasp) move exactly as on the step command."""
+    from pydrake.systems.analysis import Simulator
+
+    from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
+    from haptic_drake.sim.placement import grasp_config_for
+    from haptic_drake.sim.station import GraspStation
+
+    read = []
+    for together in (True, False):
+        station = GraspStation("tuna_can", config=grasp_config_for(GraspConfig(), "keep"),
+                               loop=loop_for(LoopCycleConfig(), "keep"))
+        if not together:
+            station.cycler._close_speed = None  # the step close, as before
+        simulator = Simulator(station)
+        context = simulator.get_mutable_context()
+        station.GetInputPort("wrist.yaw_command").FixValue(context, [0.3])
+        station.GetInputPort("hand.action_command").FixValue(context, [2.0])
+        t = station.cycler.timing
+        simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 512)
+        read.append(station.GetOutputPort("contacts").Eval(context).position.copy())
+    np.testing.assert_array_equal(read[0], read[1])
