@@ -54,7 +54,9 @@ from haptic_drake.config import FINGER_REACH, ApproachConfig, GraspCycleConfig
 from haptic_drake.config_checks import check_fields
 from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import ConfigError
-from haptic_drake.sim.grasp import ActionPlan, cycle_setpoints, grip_setpoint, smoothstep
+from haptic_drake.sim.grasp import (
+    ActionPlan, close_together, cycle_setpoints, grip_setpoint, smoothstep,
+)
 from haptic_drake.sim.hand import GRIP_SIZE
 
 
@@ -185,7 +187,7 @@ class LoopCycleConfig:
     object is, not about a fixed axis, as an arm over a table would. None (the
     default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
     ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
-    follow_lead: float = 32.0 / 64.0
+    follow_lead: float = 44.0 / 64.0
     """With ``place`` and ``follow``: follow a rolling object. A ball let go of rolls on
     at 5-65 mm/s (nothing in the simulation brakes a rolling sphere), 10-40 mm by the
     time the fingers close on it, so a hand centred where it was at the latch pushes it
@@ -193,7 +195,10 @@ class LoopCycleConfig:
     fingers at every grasp; benchmarks/README.md). The hand reads the object's centre
     over ``follow_lead_window`` before the latch and, when it moves steadily, its planar
     wrist moves on with that velocity for this long after the latch (s, on the plant's
-    step grid; 0: off), at most ``follow_lead_step`` in all."""
+    step grid; 0: off), at most ``follow_lead_step`` in all, and stops where a finger
+    first touches the object (it does not drag what it holds). 44/64 s: until the
+    fingers reach a small ball; at 32/64 s a rolling tennis ball passed the hand's axis
+    first (benchmarks/README.md, "keep with every action")."""
     follow_lead_window: float = 8.0 / 64.0
     """The centre is read this long before the latch, half as long before and at it (s,
     a multiple of 2/512, at most the hold and rise before the latch); the object moves
@@ -220,6 +225,15 @@ class LoopCycleConfig:
     whole lowering: carried in 16/64 s the 200 mm wood block, held near its top, swung
     over (tilt 90 deg, 22 of 30 three-finger grasps); in 24/64 s it stays within 9 deg
     (30 of 30; benchmarks/README.md)."""
+    avoid_misses: Optional[bool] = None
+    """The exploration does not choose again an action whose grasp had fewer than two
+    valid fingers (least-missed actions only), nor a grasp the training ring predicts
+    to miss with a belief-weighted chance above ``miss_risk``: a miss pushes a free
+    object away (the tripod rolls the golf ball 250 mm; docs/closed_loop.md). None (the
+    default): on for ``keep`` (:func:`loop_for`), off for ``reset`` and ``shuffle``."""
+    miss_risk: float = 0.05
+    """With ``avoid_misses``: the largest predicted chance of a miss chosen (the least
+    risky when every one is larger); the tripod's over ycb20 is 0.1 at the first grasp."""
 
     def validate(self, time_step: float = 1.0 / 512.0) -> None:
         check_fields(self, "loop")
@@ -230,6 +244,8 @@ class LoopCycleConfig:
             _check_time(name, getattr(self, name), time_step)
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
+        if not 0.0 <= self.miss_risk <= 1.0:
+            raise ConfigError(f"loop.miss_risk must be in [0, 1], got {self.miss_risk:g}")
         if self.place_margin < 0:
             raise ConfigError(f"loop.place_margin must be >= 0, got {self.place_margin:g} m")
         if self.place_search < 0:
@@ -273,15 +289,17 @@ class LoopCycleConfig:
 
 
 def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
-    """``loop`` with its unset levers (``place``, ``follow``: None) decided for a run with
-    ``between``: on for ``keep`` (the object stays where the hand left it, so the hand
-    puts it down, at home, and follows it, as a robot does), off for ``reset`` and ``shuffle``
+    """``loop`` with its unset levers (``place``, ``follow``, ``avoid_misses``: None)
+    decided for a run with ``between``: on for ``keep`` (the object stays where the hand
+    left it, so the hand puts it down, at home, follows it and does not try again an
+    action that missed it, as a robot does), off for ``reset`` and ``shuffle``
     (the world puts it back; their runs stay what they were)."""
     keep = between == "keep"
     place = keep if loop.place is None else loop.place
     follow = keep if loop.follow is None else loop.follow
     home = keep and place and follow if loop.place_home is None else loop.place_home
-    return replace(loop, place=place, follow=follow, place_home=home)
+    avoid = keep if loop.avoid_misses is None else loop.avoid_misses
+    return replace(loop, place=place, follow=follow, place_home=home, avoid_misses=avoid)
 
 
 def turn_lift(approach: ApproachConfig, info: ObjectInfo, clearance: float) -> float:
@@ -407,7 +425,7 @@ def loop_setpoints(
     u: float, timing: LoopTiming, approach: ApproachConfig, lift: float,
     yaw_from: float, yaw_to: float, place_depth: float = 0.0,
     offset: float = 0.0, slide_from: float | None = None, place_bound: float | None = None,
-    open_from: np.ndarray | None = None,
+    open_from: np.ndarray | None = None, close_speed: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grip command (4) and wrist desired state (yaw, approach, rates) at ``u`` s after
     the latch of a loop cycle that turns the hand from ``yaw_from`` to ``yaw_to``
@@ -415,7 +433,9 @@ def loop_setpoints(
     cycle's wrist offset (the measured height, m along the approach); ``slide_from``:
     where the wrist was at the latch (default: lifted above this cycle's start, ``offset
     - lift``), from where it moves there while turning; ``open_from``: the gentle
-    release's measured motor angles (:func:`place_setpoints`)."""
+    release's measured motor angles (:func:`place_setpoints`); ``close_speed``: (the
+    motors' full speed, the plant step), the fingers close together
+    (:func:`close_together`)."""
     loop, cycle = timing.loop, timing.cycle
     open_grip = grip_setpoint(cycle.duration, cycle, approach)
     lifted = offset - lift
@@ -423,7 +443,10 @@ def loop_setpoints(
         if loop.place and u >= timing.read:
             return place_setpoints(u - timing.read, timing, approach, yaw_to, place_depth, offset,
                                    place_bound, open_from)
-        return cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
+        grip, wrist = cycle_setpoints(u - timing.grasp_start, cycle, approach, yaw_to, offset)
+        if close_speed is not None:
+            grip = close_together(u - timing.grasp_start, cycle, grip, *close_speed)
+        return grip, wrist
     if u < loop.turn_time:  # lifted, turning (u < 0 does not happen after a latch)
         s, ds = smoothstep(u / loop.turn_time)
         yaw = yaw_from + (yaw_to - yaw_from) * s
@@ -439,19 +462,22 @@ def loop_setpoints(
     return open_grip, np.array([yaw_to, offset - lift * s, 0.0, -lift * ds / loop.rise_time])
 
 
-def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray) -> np.ndarray:
+def planar_setpoint(u: float, timing: LoopTiming, centre: np.ndarray,
+                    lead: float | None = None) -> np.ndarray:
     """The planar wrist's desired state [x, y, vx, vy] ``u`` s after a latch that moves
     it from ``centre[:2]`` to ``centre[2:4]`` (m): while the hand turns, lifted clear,
     and on at the object's velocity ``centre[6:8]`` (m/s) for ``loop.follow_lead``; then,
     with ``loop.place_home``, from the read it carries the held object by
-    ``centre[4:6]`` over ``place_carry_time``."""
+    ``centre[4:6]`` over ``place_carry_time``. ``lead``: how long the lead lasts (s,
+    default ``loop.follow_lead``; the cycler stops it where a finger first touched)."""
     loop = timing.loop
+    lead = loop.follow_lead if lead is None else lead
     s, ds = smoothstep(u / loop.turn_time)
     step = centre[2:4] - centre[:2]
     at, rate = centre[:2] + step * s, step * (ds / loop.turn_time)
     if len(centre) > 6:  # the lead: on with the object's velocity
-        at = at + centre[6:8] * min(u, loop.follow_lead)
-        if u < loop.follow_lead:
+        at = at + centre[6:8] * min(u, lead)
+        if u < lead:
             rate = rate + centre[6:8]
     if len(centre) > 4 and u > timing.read:
         k, dk = smoothstep((u - timing.read) / loop.place_carry_time)
@@ -541,7 +567,8 @@ class GraspCycler(LeafSystem):
     Parameters: the grasp cycle and loop configs, the object's approach, the turn lift (m),
         the plant's time step (s), whose grid every loop time must lie on; ``plan`` the
         actions (default: the approach alone) and ``start_offset`` the wrist offset of
-        the start state (m).
+        the start state (m); ``finger_speed`` the driver's full finger speed (rad/s): with
+        ``loop.place`` the fingers then close together (:func:`close_together`).
 
     The run starts with the hand lifted at yaw 0 (``wrist_approach = start_offset -
     lift``): the state before the first latch holds it there.
@@ -549,7 +576,8 @@ class GraspCycler(LeafSystem):
 
     def __init__(self, cycle: GraspCycleConfig, loop: LoopCycleConfig,
                  approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0,
-                 plan: ActionPlan | None = None, start_offset: float = 0.0):
+                 plan: ActionPlan | None = None, start_offset: float = 0.0,
+                 finger_speed: float | None = None):
         super().__init__()
         cycle.validate()
         if cycle.settle is not None:
@@ -557,6 +585,9 @@ class GraspCycler(LeafSystem):
                               "closed loop reads at its fixed schedule: leave cycle.settle null")
         loop.validate(time_step)
         self._timing = LoopTiming(loop, cycle)
+        # With the place (its gentle release), the fingers close together (close_together).
+        self._close_speed = ((float(finger_speed), float(time_step))
+                             if loop.place and finger_speed is not None else None)
         self._approach, self._lift = approach, float(lift)
         self.plan = plan or ActionPlan(approach)
         self._yaw_in = self.DeclareVectorInputPort("grasp_yaw", 1)
@@ -613,7 +644,10 @@ class GraspCycler(LeafSystem):
         # latch [x, y, x, y, read 0/1].
         self._centre_before = self.DeclareDiscreteState(np.zeros(5))
         self._lead = bool(loop.follow and loop.place and loop.follow_lead > 0)
+        # How long this cycle's lead lasts: follow_lead, or until a finger first touched.
+        self._lead_until = self.DeclareDiscreteState(np.array([loop.follow_lead]))
         if self._lead:
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_touch)
             w = loop.follow_lead_window
             self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch - w,
                                                     self._read_centre_first)
@@ -622,7 +656,8 @@ class GraspCycler(LeafSystem):
         self.DeclareVectorOutputPort(
             "planar_desired_state", 4, self._calc_planar,
             prerequisites_of_calc={self.time_ticket(), self.discrete_state_ticket(self._cycle),
-                                   self.discrete_state_ticket(self._centre)})
+                                   self.discrete_state_ticket(self._centre),
+                                   self.discrete_state_ticket(self._lead_until)})
 
     @property
     def timing(self) -> LoopTiming:
@@ -667,13 +702,25 @@ class GraspCycler(LeafSystem):
             centre = context.get_discrete_state(self._centre).get_value()
             loop = self._timing.loop
             # where the last cycle left the planar wrist
-            here = centre[2:4] + centre[4:6] + centre[6:8] * loop.follow_lead
+            lead = context.get_discrete_state(self._lead_until).get_value()[0]
+            here = centre[2:4] + centre[4:6] + centre[6:8] * lead
             now = self._centre_in.Eval(context)
             before = context.get_discrete_state(self._centre_before).get_value()
             velocity = (follow_velocity(before[:2], before[2:4], now, loop.follow_lead_window,
                                         loop.follow_lead, loop.follow_lead_step)
                         if self._lead and before[4] else np.zeros(2))
             state.set_value(self._centre, np.concatenate([here, now, np.zeros(2), velocity]))
+            state.set_value(self._lead_until, np.array([loop.follow_lead]))
+
+    def _watch_touch(self, context: Context, state: DiscreteValues) -> None:
+        # Every step while the hand leads: a finger touching the object (the contacts
+        # the hand feels) ends the lead there, so the hand does not drag what it holds.
+        u = context.get_time() - self.latch_time(context)
+        until = context.get_discrete_state(self._lead_until).get_value()[0]
+        if not self._timing.grasp_start <= u < until or not self._contacts_in.HasValue(context):
+            return
+        if self._contacts_in.Eval(context).num_valid > 0:
+            state.set_value(self._lead_until, np.array([u]))
 
     def _read_centre_first(self, context: Context, state: DiscreteValues) -> None:
         if self._centre_in.HasValue(context):
@@ -759,7 +806,8 @@ class GraspCycler(LeafSystem):
     def _calc_planar(self, context: Context, output: BasicVector) -> None:
         u = context.get_time() - self.latch_time(context)
         output.SetFromVector(planar_setpoint(
-            u, self._timing, context.get_discrete_state(self._centre).get_value()))
+            u, self._timing, context.get_discrete_state(self._centre).get_value(),
+            context.get_discrete_state(self._lead_until).get_value()[0]))
 
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
@@ -768,7 +816,8 @@ class GraspCycler(LeafSystem):
         open_from = context.get_discrete_state(self._open_from).get_value()
         return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
                               lift, yaw_from, yaw_to, stop, offset, slide_from,
-                              bound if force else None, open_from[:6] if open_from[6] else None)
+                              bound if force else None, open_from[:6] if open_from[6] else None,
+                              self._close_speed)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._setpoints(context)[0])
