@@ -34,7 +34,7 @@ def centre(pose: list[float], axis_point: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("ball", sorted(USED))
 def test_keep_holds_the_ball_with_every_action_it_chooses(ball):
-    from haptic_drake.cli.identify_files import identify_in_physics_from_files
+    from haptic_drake.diagrams.from_files import identify_in_physics_from_files
 
     result, setup = identify_in_physics_from_files(ball, threshold=0.999999, seed=0,
                                                    budget=GRASPS)
