@@ -178,8 +178,10 @@ def timing(objects: str, grasps: int, train: list[Path]) -> None:
     for info in resolve_objects(objects):
         plain = GraspRunner(info.ycb_id)
         bare = BareLoop(info.ycb_id)
+        # The loop without keep's levers (as this table was first measured), on the feet:
+        # the cost of the loop itself over a plain grasp.
         closed = PhysicsLoopRunner(build_physics_loop_diagram(
-            recognizer, info.ycb_id, "passive", None, 1.0 - 1e-12, yaws))
+            recognizer, info.ycb_id, "passive", None, 1.0 - 1e-12, yaws, between="reset"))
         walls: dict[str, list[float]] = {"plain": [], "bare": [], "closed": []}
         cpus: dict[str, list[float]] = {"plain": [], "bare": [], "closed": []}
         rng = np.random.default_rng(0)
@@ -198,7 +200,7 @@ def timing(objects: str, grasps: int, train: list[Path]) -> None:
             # Grasps 2 and 3 of a run: each is one whole period between two classifier
             # updates (the first runs from the start, and a run ends at its last update).
             marks = [time.process_time()]
-            result = closed.run(seed=k, budget=3, between="keep",
+            result = closed.run(seed=k, budget=3,
                                 progress=lambda g, r, m=marks: m.append(time.process_time()))
             walls["closed"] += result.wall_times_s[1:]
             cpus["closed"] += list(np.diff(marks))[1:]

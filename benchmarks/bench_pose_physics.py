@@ -63,11 +63,11 @@ def main() -> None:
                     parts = build_physics_loop_diagram(
                         recognizer, obj, strategy, None if strategy == "passive" else predictions,
                         config.threshold, yaws, pose_table=table, pose_source=source,
-                        pose_config=pose_config)
+                        pose_config=pose_config, between=between)
                     runner = PhysicsLoopRunner(parts)
                     for seed in range(args.seeds):
                         start = time.perf_counter()
-                        t = runner.run(seed=seed, budget=args.budget, between=between)
+                        t = runner.run(seed=seed, budget=args.budget)
                         row = {"between": between, "source": source, "strategy": strategy,
                                "object": obj, "seed": seed, "grasps": t.grasps,
                                "decision": t.decided_object, "correct": t.correct,

@@ -22,11 +22,9 @@ from haptic_drake.catalog import column_names
 from haptic_drake.data import load
 from haptic_drake.data.database import check_output_file
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
-from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import load_recognition_config, make_physics_loop
 from haptic_drake.fileio import atomic_write_text
-from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
-from haptic_drake.sim.placement import BETWEEN, grasp_config_for
+from haptic_drake.sim.placement import BETWEEN
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,11 +52,10 @@ def main(argv: list[str] | None = None) -> int:
         meshcat = start_meshcat()
     config = load_recognition_config(method=args.method)
     train = [load(p, check=False) for p in (args.train or [default_path(RING)])]
-    # What --between needs, as identify --physics gives it (keep: put down at home,
-    # followed, on the object's own geometry).
+    # The loop derives what --between needs, as identify --physics (keep: put down at
+    # home, followed, on the object's own geometry).
     setup = make_physics_loop(train, args.object, config, args.exploration, args.threshold,
-                              grasp_config=grasp_config_for(GraspConfig(), args.between),
-                              loop=loop_for(LoopCycleConfig(), args.between), meshcat=meshcat)
+                              meshcat=meshcat, between=args.between)
     runner = setup.runner
     if args.graphviz is not None:
         atomic_write_text(args.graphviz, runner.parts.diagram.GetGraphvizString(max_depth=2))
@@ -73,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{grasp:5d}  {partial.poses_deg[-1]:8.1f}  {x:6.2f} {y:6.2f}   "
               + " ".join(f"{b:{w}.4f}" for b, w in zip(partial.beliefs[-1], widths)), flush=True)
 
-    result = runner.run(seed=args.seed, budget=args.budget, between=args.between,
+    result = runner.run(seed=args.seed, budget=args.budget,
                         progress=progress)
     if result.decided:
         verdict = "correct" if result.correct else f"wrong, it was {result.object}"

@@ -40,8 +40,8 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
                    yaws: np.ndarray | GraspCandidates | None = None,
                    name: str = "exploration_controller",
                    object_yaw: Any = None, yaw_classes: int = 0,
-                   avoid_misses: bool = False, miss_table: np.ndarray | None = None,
-                   miss_risk: float = 0.05) -> ExplorationController:
+                   avoid_misses: bool | None = None, miss_table: np.ndarray | None = None,
+                   miss_risk: float | None = None) -> ExplorationController:
     """An ExplorationController following ``classifier``'s belief and the station's
     ``object_yaw``, commanding its ``wrist.yaw_command``; ``yaws`` (rad) are the poses
     passive draws from (default: the predictions' ring, else a 1-degree ring).
@@ -50,7 +50,14 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
     exists: pass ``"later"``). ``avoid_misses``: the controller also reads the station's
     ``contacts`` and ``grasp_count`` and does not choose again an action that missed,
     nor (with a ``miss_table``) a grasp the training predicts to miss with a chance
-    above ``miss_risk`` (``loop.avoid_misses``, ``loop.miss_risk``)."""
+    above ``miss_risk`` (``loop.avoid_misses``, ``loop.miss_risk``). Unset, both are the
+    station's own (a GraspStation's ``loop``: on for ``keep``; a ReplayStation's: off),
+    so a loop composed by hand chooses as ``identify --physics`` does."""
+    loop = getattr(station, "loop", None)
+    if avoid_misses is None:
+        avoid_misses = bool(loop is not None and loop.avoid_misses)
+    if miss_risk is None:
+        miss_risk = loop.miss_risk if loop is not None else 0.05
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     s = station.schedule

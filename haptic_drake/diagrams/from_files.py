@@ -16,11 +16,11 @@ from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import physics as physics_loop
 from haptic_drake.diagrams import replay as replay_loop
 from haptic_drake.diagrams.physics import PhysicsSetup
+from haptic_drake.diagrams.pose import pose_config_for  # noqa: F401 (also its old home)
 from haptic_drake.diagrams.replay import ReplaySetup
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import validate_strategy
-from haptic_drake.recognition.pose_belief import PoseBeliefConfig
 from haptic_drake.recognition.pose_classifier import validate_pose_source
 from haptic_drake.recognition.config import (
     RecognitionConfig,
@@ -28,8 +28,8 @@ from haptic_drake.recognition.config import (
     validate_threshold,
 )
 from haptic_drake.seeds import validate_seed
-from haptic_drake.sim.cycle import LoopCycleConfig, loop_for
-from haptic_drake.sim.placement import grasp_config_for, validate_between
+from haptic_drake.sim.cycle import LoopCycleConfig
+from haptic_drake.sim.placement import validate_between
 
 if TYPE_CHECKING:
     from pydrake.geometry import Meshcat
@@ -157,16 +157,14 @@ def identify_in_physics_from_files(
                                      "pass --allow-model-mismatch to run anyway)")
         if note is not None:
             note(f"{mismatch}; running anyway (--allow-model-mismatch)")
-    loop = loop_for(loop or LoopCycleConfig(), between)  # keep: put down and follow
-    grasp_config = grasp_config_for(grasp_config or GraspConfig(), between)  # keep: no feet
     setup = physics_loop.make_physics_loop(_leave_out(train_dbs, leave_out), object_name,
                                            config, exploration, threshold,
                                            grasp_config=grasp_config, loop=loop,
                                            meshcat=meshcat, pose_source=pose_source,
-                                           pose_config=pose_config_for(between))
+                                           between=between)
     setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch,
                     left_out=_ids(leave_out))
-    result = setup.runner.run(seed=seed, budget=budget, between=between, progress=progress)
+    result = setup.runner.run(seed=seed, budget=budget, progress=progress)
     return replace(result, truth=truth_id), setup
 
 
@@ -189,8 +187,3 @@ def _leave_out(train_dbs: list, leave_out: Sequence[str]) -> list:
     return kept
 
 
-def pose_config_for(between: str) -> PoseBeliefConfig:
-    """The pose belief's motion model for a ``--between`` placement: ``shuffle`` puts the
-    object down at a new yaw before every grasp (``moved`` 1: each grasp's yaw is its
-    own); ``keep`` and ``reset`` leave it to drift."""
-    return PoseBeliefConfig(moved=1.0 if between == "shuffle" else 0.0)

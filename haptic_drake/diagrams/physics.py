@@ -27,6 +27,7 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.diagrams.compose import add_classifier, add_controller
+from haptic_drake.diagrams.pose import pose_config_for
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
@@ -38,7 +39,7 @@ from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.contacts import ContactExtractor
-from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, loop_for
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.placement import validate_between
 from haptic_drake.sim.pose_sensor import ObjectYawSensor, yaw_of
@@ -47,6 +48,7 @@ from haptic_drake.sim.station import (
     CLASSIFY_DELAY,
     STATION_SYSTEM_NAMES,
     GraspStation,
+    check_between,
     initialize,
 )
 
@@ -82,6 +84,7 @@ def build_physics_loop_diagram(
     loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
     pose_table: PoseTable | None = None, pose_source: str = "sensor",
     pose_config: PoseBeliefConfig | None = None, miss_table: np.ndarray | None = None,
+    between: str = "keep",
 ) -> PhysicsLoopDiagram:
     """A :class:`~haptic_drake.sim.station.GraspStation` on ``object_name`` (plant, hand,
     wrist, table, object, BarrettHandDriver, GraspCycler, ContactExtractor,
@@ -114,7 +117,9 @@ def build_physics_loop_diagram(
                           "recognition grasps every object by the measured policy: leave it empty")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat,
-                                                             yaw_sensor=not touch))
+                                                             yaw_sensor=not touch,
+                                                             between=between))
+    config, loop = station.config, station.loop  # as between made them (keep's levers)
     classifier = add_classifier(builder, station, recognizer, threshold)
     from haptic_drake.diagrams.replay import yaw_classes
 
@@ -180,7 +185,7 @@ class PhysicsLoopRunner:
         root.SetTimeStateAndParametersFrom(self._default)  # the model's start state
         initialize(self.parts.diagram, root, seed, between)
 
-    def run(self, seed: int = 0, budget: int = 30, between: str = "keep",
+    def run(self, seed: int = 0, budget: int = 30, between: str | None = None,
             progress: Callable[[int, TrialResult], None] | None = None) -> TrialResult:
         """Grasp until the belief passes the threshold or ``budget`` grasps are spent;
         ``seed`` fixes the exploration, the recognition noise and the shuffles;
@@ -188,7 +193,10 @@ class PhysicsLoopRunner:
         if budget < 1:
             raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
         seed = validate_seed(seed)
-        validate_between(between)
+        if between is not None:
+            validate_between(between)
+            check_between(self.parts.station, between)
+        between = self.parts.station.between
         p, scene, station = self.parts, self.parts.scene, self.parts.station
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
@@ -321,10 +329,16 @@ def make_physics_loop(
     strategy: str = "passive", threshold: float | None = None, train_seed: int = 0,
     grasp_config: GraspConfig | None = None, loop: LoopCycleConfig | None = None,
     meshcat: Meshcat | None = None, pose_source: str | None = None,
-    pose_config: PoseBeliefConfig | None = None,
+    pose_config: PoseBeliefConfig | None = None, between: str = "keep",
 ) -> PhysicsSetup:
     """Train as :func:`make_replay` does and build the physics loop on ``object_name``
-    (``pose_source``: with the pose belief, as :func:`make_replay`)."""
+    (``pose_source``: with the pose belief, as :func:`make_replay`), for runs with
+    ``between`` (keep, the default, as ``identify --physics``: keep's levers and the
+    object's own geometry are derived inside, :class:`~haptic_drake.sim.station.GraspStation`;
+    the pose belief's motion model too, unless ``pose_config`` is given)."""
+    loop = loop_for(loop or LoopCycleConfig(), between)
+    if pose_config is None:
+        pose_config = pose_config_for(between)
     config = config or RecognitionConfig()
     threshold = config.threshold if threshold is None else float(threshold)
     resolve_object(object_name)
@@ -339,6 +353,6 @@ def make_physics_loop(
     parts = build_physics_loop_diagram(recognizer, object_name, strategy, predictions,
                                        threshold, yaws, grasp_config, loop, meshcat,
                                        table, pose_source or "sensor", pose_config,
-                                       _miss_table(train_dbs, recognizer, loop))
+                                       _miss_table(train_dbs, recognizer, loop), between)
     runner = PhysicsLoopRunner(parts, realtime_rate=1.0 if meshcat is not None else 0.0)
     return PhysicsSetup(runner, config, strategy, threshold)

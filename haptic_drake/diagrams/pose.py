@@ -51,3 +51,10 @@ def pose_fields(pose: PoseBeliefClassifier | None, context: Context, object_inde
         fields.update(yaw_estimate_deg=float(np.degrees(estimate[object_index])),
                       yaw_spread_deg=float(np.degrees(spread[object_index])))
     return fields
+
+
+def pose_config_for(between: str) -> PoseBeliefConfig:
+    """The pose belief's motion model for a ``between`` placement: ``shuffle`` puts the
+    object down at a new yaw before every grasp (``moved`` 1: each grasp's yaw is its
+    own); ``keep`` and ``reset`` leave it to drift."""
+    return PoseBeliefConfig(moved=1.0 if between == "shuffle" else 0.0)

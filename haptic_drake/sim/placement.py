@@ -49,8 +49,8 @@ def grasp_config_for(config: GraspConfig, between: str) -> GraspConfig:
     through the table (the potted meat can ended upside down inside it, held up by
     its feet). So ``keep``'s objects rest on their own geometry, as a real one does:
     slower steps, contacts within 1.1 mm / 1.3 deg of the feet's (benchmarks/README.md).
-    ``identify --physics`` applies it; a ``keep`` run built by hand (a GraspStation,
-    ``build_physics_loop_diagram``) applies it and ``loop_for`` itself.
+    A :class:`~haptic_drake.sim.station.GraspStation` applies it (and ``loop_for``) for
+    its ``between``, so ``identify --physics`` and a loop built by hand get the same.
     """
     validate_between(between)
     if between != "keep" or config.scene.table.object_feet is None:

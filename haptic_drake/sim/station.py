@@ -48,12 +48,13 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from haptic_drake.config import GraspConfig
+from haptic_drake.errors import ConfigError
 from haptic_drake.sim.contacts import ContactExtractor
-from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, top_turn_lift, turn_lift
+from haptic_drake.sim.cycle import GraspCycler, LoopCycleConfig, loop_for, top_turn_lift, turn_lift
 from haptic_drake.sim.grasp import ActionPlan
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.hand_state import HandStateExtractor
-from haptic_drake.sim.placement import place_object, placement, validate_between
+from haptic_drake.sim.placement import grasp_config_for, place_object, placement, validate_between
 from haptic_drake.sim.pose_sensor import (
     ObjectCentreSensor,
     ObjectHeightSensor,
@@ -69,6 +70,9 @@ STATION_SYSTEM_NAMES = (
     "plant", "scene_graph", "hand_driver", "grasp_cycler", "contact_extractor",
     "object_yaw_sensor", "object_height_sensor", "object_top_sensor", "hand_state_extractor",
 )
+KEEP_SYSTEM_NAMES = ("approach_force", "object_centre_sensor")
+"""What a ``keep`` station adds (after the others): the approach servo's force, which the
+place feels, and the object's centre, which the following wrist reads."""
 STATION_INPUTS = ("wrist.yaw_command", "hand.action_command")
 STATION_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "hand.state", "wrist.state",
                    "object_top", "hand.action")
@@ -90,8 +94,16 @@ class GraspStation(Diagram):
     """The robot's side of the closed loop on ``object_name`` (see the module doc).
 
     Parameters: the object (YCB id or alias), the physics and grasp cycle
-    (:class:`GraspConfig`), the loop timing (:class:`LoopCycleConfig`), and a Meshcat to
-    draw in (headless if None). Handles to the parts: ``scene`` (plant, joints, bodies),
+    (:class:`GraspConfig`), the loop timing (:class:`LoopCycleConfig`), a Meshcat to
+    draw in (headless if None), and ``between``: what happens to the object between two
+    grasps, ``keep`` (the default, as ``identify --physics``), ``reset`` or ``shuffle``.
+    Everything ``between`` implies is derived here, so a station built by hand runs as
+    the command line's does: for ``keep`` the loop's unset levers go on (the place, the
+    following wrist, the place at home, the gentle release, avoiding an action that
+    missed: :func:`~haptic_drake.sim.cycle.loop_for`) and the object rests on its own
+    geometry, without ``scene.table.object_feet``
+    (:func:`~haptic_drake.sim.placement.grasp_config_for`); the config and loop as run
+    are ``config`` and ``loop``. Handles to the parts: ``scene`` (plant, joints, bodies),
     ``driver``, ``cycler``, ``extractor``, ``yaw_sensor``, ``hand_state``; ``schedule`` for the
     recognition systems. ``yaw_sensor=False`` leaves the ObjectYawSensor (and the
     ``object_yaw`` output) out: a robot without a pose sensor (``yaw_sensor`` is None).
@@ -99,10 +111,10 @@ class GraspStation(Diagram):
 
     def __init__(self, object_name: str, config: GraspConfig | None = None,
                  loop: LoopCycleConfig | None = None, meshcat: Meshcat | None = None,
-                 yaw_sensor: bool = True):
+                 yaw_sensor: bool = True, between: str = "keep"):
         super().__init__()
-        config = config or GraspConfig()
-        loop = loop or LoopCycleConfig()
+        config = grasp_config_for(config or GraspConfig(), between)  # checks between
+        loop = loop_for(loop or LoopCycleConfig(), between)
         config.validate()
         loop.validate(config.scene.plant.time_step)
         builder = DiagramBuilder()
@@ -180,7 +192,7 @@ class GraspStation(Diagram):
             )
         builder.BuildInto(self)
         self.scene: GraspScene = scene
-        self.config, self.loop = config, loop
+        self.config, self.loop, self.between = config, loop, between
         self.driver, self.cycler, self.extractor, self.yaw_sensor = driver, cycler, extractor, sensor
         self.hand_state = hand_state
         self.top_sensor = top
@@ -261,11 +273,12 @@ def _subsystems(system: Any):
             yield from _subsystems(child)
 
 
-def initialize(diagram: Diagram, context: Context, seed: int = 0, between: str = "keep") -> None:
+def initialize(diagram: Diagram, context: Context, seed: int = 0, between: str | None = None) -> None:
     """Make ``context`` (a root Context of ``diagram``, at its defaults) the start of run
     ``seed``: every system with a seed (PPFClassifier, ExplorationController) takes it,
-    and every station's object is placed as ``between`` places it before the first grasp
-    (``keep``/``reset``: nominal, the default; ``shuffle``: drawn from the seed).
+    and every station's object is placed as its ``between`` places it before the first
+    grasp (``keep``/``reset``: nominal, the default; ``shuffle``: drawn from the seed).
+    ``between``, if given, must be the one the stations were built with.
 
     The one place a run's start is set, as dm_control's ``initialize_episode``: the
     physics runner, the examples and a user's own diagram all call it.
@@ -273,9 +286,20 @@ def initialize(diagram: Diagram, context: Context, seed: int = 0, between: str =
     from haptic_drake.seeds import validate_seed
 
     seed = validate_seed(seed)
-    validate_between(between)
+    if between is not None:
+        validate_between(between)
     for system in _subsystems(diagram):
         if hasattr(system, "set_seed"):
             system.set_seed(system.GetMyMutableContextFromRoot(context), seed)
-        if isinstance(system, (GraspStation, ReplayStation)):
-            system.place_object(context, between, seed, 0)
+        if isinstance(system, GraspStation):
+            check_between(system, between)
+            system.place_object(context, system.between, seed, 0)
+
+
+def check_between(station: Any, between: str | None) -> None:
+    """Refuse a run whose ``between`` is not the one ``station`` was built for: keep's
+    levers and the object's feet are part of the station (:class:`GraspStation`)."""
+    built = getattr(station, "between", None)
+    if between is not None and built is not None and between != built:
+        raise ConfigError(f"this station was built for between={built!r}, not {between!r}: "
+                          f"build it with GraspStation(..., between={between!r})")

@@ -207,7 +207,7 @@ def test_the_closed_loops_first_grasp_is_the_database_grasp_of_its_action():
     from haptic_drake.sim.grasp import GraspRunner
     from haptic_drake.sim.station import GraspStation
 
-    station = GraspStation("master_chef_can")
+    station = GraspStation("master_chef_can", between="reset")  # the database's scene
     simulator = Simulator(station)
     context = simulator.get_mutable_context()
     station.GetInputPort("wrist.yaw_command").FixValue(context, [0.3])

@@ -32,25 +32,33 @@ def test_keep_drops_the_feet_and_the_world_that_puts_it_back_keeps_them():
         assert grasp_config_for(config, between) is config
 
 
-def test_identify_in_physics_with_keep_builds_the_scene_without_feet(monkeypatch):
+def test_identify_in_physics_and_a_station_built_by_hand_derive_the_same_scene(monkeypatch):
+    """The station derives what ``between`` implies (keep: no feet, the following wrist),
+    so ``identify --physics`` (which passes ``between`` through) and a GraspStation built
+    by hand get the same scene."""
     from haptic_drake.diagrams import from_files as identify_files
     from haptic_drake.diagrams import physics
+    from haptic_drake.sim.station import GraspStation
 
+    for between, has_feet in (("keep", False), ("shuffle", True)):
+        station = GraspStation("mug", between=between)
+        assert (station.config.scene.table.object_feet is not None) == has_feet, between
+        assert (station.scene.wrist_base is not None) == (between == "keep")
     seen = {}
 
     class Built(Exception):
         pass
 
-    def capture(*args, grasp_config=None, **kwargs):
-        seen["feet"] = grasp_config.scene.table.object_feet
+    def capture(*args, between="keep", **kwargs):
+        seen["between"] = between
         raise Built
 
     monkeypatch.setattr(physics, "make_physics_loop", capture)
     ring = Path(__file__).resolve().parents[2] / "data" / "grasps_paper5_ring120x3.npz"
-    for between, has_feet in (("keep", False), ("shuffle", True)):
+    for between in ("keep", "shuffle"):
         with pytest.raises(Built):
             identify_files.identify_in_physics_from_files("mug", train=[ring], between=between)
-        assert (seen["feet"] is not None) == has_feet, between
+        assert seen["between"] == between
 
 
 def _rest_upside_down(config: GraspConfig) -> float:
@@ -73,3 +81,29 @@ def test_a_can_turned_over_rests_on_the_table_only_without_the_feet():
     assert _rest_upside_down(GraspConfig()) < CAN_HEIGHT - 0.02
     assert _rest_upside_down(grasp_config_for(GraspConfig(), "keep")) == pytest.approx(
         CAN_HEIGHT, abs=0.002)
+
+
+@pytest.mark.slow
+def test_the_librarys_keep_is_the_command_lines():
+    """``make_physics_loop`` (what a Drake user builds) and ``identify --physics`` (through
+    identify_in_physics_from_files) run the same keep: the same object poses, fingers,
+    beliefs and contacts at the last read, bit for bit on one machine (issue 26: the
+    library's loop had neither keep's levers nor the object on its own geometry)."""
+    from haptic_drake.data import load
+    from haptic_drake.diagrams import from_files
+    from haptic_drake.diagrams.physics import make_physics_loop
+    from haptic_drake.recognition.config import RecognitionConfig
+
+    ring = Path(__file__).resolve().parents[2] / "data" / "grasps_paper5_ring120x3.npz"
+    sure = 1.0 - 1e-12
+    cli, cli_setup = from_files.identify_in_physics_from_files(
+        "061_foam_brick", train=[ring], seed=2, budget=3, threshold=sure)
+    library = make_physics_loop([load(ring, check=False)], "061_foam_brick",
+                                RecognitionConfig(), "passive", sure)
+    mine = library.runner.run(seed=2, budget=3)
+    assert mine.grasps == cli.grasps == 3
+    assert mine.object_poses == cli.object_poses and mine.fingers == cli.fingers
+    assert mine.beliefs == cli.beliefs and mine.actions == cli.actions
+    np.testing.assert_array_equal(library.runner.last_read_contacts.position,
+                                  cli_setup.runner.last_read_contacts.position)
+    assert library.runner.parts.station.loop.place and library.runner.parts.scene.wrist_base is not None

@@ -40,6 +40,7 @@ from haptic_drake.sim.cycle import (
 )
 from haptic_drake.sim.grasp import cycle_setpoints
 from haptic_drake.sim.placement import SHUFFLE_RADIUS, placement
+from haptic_drake.sim.station import KEEP_SYSTEM_NAMES
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 RING = DATA / "grasps_paper5_ring120x3.npz"  # the policy ring of the paper five
@@ -165,18 +166,19 @@ def ring_candidates_of_ring():
 
 
 @functools.cache
-def runner(threshold: float) -> PhysicsLoopRunner:
+def runner(threshold: float, between: str = "keep") -> PhysicsLoopRunner:
     _, recognizer = trained()
     return PhysicsLoopRunner(build_physics_loop_diagram(recognizer, BRICK, threshold=threshold,
-                                                        yaws=ring_candidates_of_ring()))
+                                                        yaws=ring_candidates_of_ring(),
+                                                        between=between))
 
 
 @functools.cache
 def run_and_read(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
     """One run and the contacts of its last read, taken at once: the runner is shared,
     so its ``last_read_contacts`` later belong to whichever test ran it last."""
-    shared = runner(threshold)
-    result = shared.run(seed=seed, budget=budget, between=between)
+    shared = runner(threshold, between)
+    result = shared.run(seed=seed, budget=budget)
     return result, copy.deepcopy(shared.last_read_contacts)
 
 
@@ -186,11 +188,15 @@ def run(between: str, seed: int = 0, budget: int = 2, threshold: float = SURE):
 
 def test_diagram_names_ports_and_the_same_classes_as_replay():
     ring, recognizer = trained()
-    parts = runner(SURE).parts
+    parts = runner(SURE, "reset").parts
     names = [s.get_name() for s in parts.diagram.GetSystems()]
     assert names == ["station", "ppf_classifier", "exploration_controller"]
     leaves = [s.get_name() for s in parts.station.GetSystems()] + names[1:]
     assert leaves == list(PHYSICS_SYSTEM_NAMES)
+    # keep (the default) adds what holds the object: the approach servo's force for the
+    # place, the object's centre for the following wrist.
+    keep = [s.get_name() for s in runner(SURE).parts.station.GetSystems()]
+    assert keep == [*leaves[:-2], *KEEP_SYSTEM_NAMES]
     outputs = [parts.diagram.get_output_port(i).get_name()
                for i in range(parts.diagram.num_output_ports())]
     assert outputs == list(PHYSICS_OUTPUTS)
@@ -209,8 +215,8 @@ def test_diagram_names_ports_and_the_same_classes_as_replay():
 def test_closed_loop_identifies_the_foam_brick():
     result = run("keep", seed=0, budget=4, threshold=0.9)
     assert result.decided and result.correct, result.beliefs
-    parts = runner(0.9).parts
-    root = runner(0.9).simulator.get_context()
+    parts = runner(0.9, "keep").parts
+    root = runner(0.9, "keep").simulator.get_context()
     used = parts.classifier.grasps_used(parts.classifier.GetMyContextFromRoot(root))
     read = parts.cycler.grasps_read(parts.cycler.GetMyContextFromRoot(root))
     assert used == read == result.grasps == len(result.beliefs) == len(result.poses_deg)
@@ -253,7 +259,7 @@ def test_the_reset_test_holds_after_other_runs_on_its_runner():
     still sees its own run's contacts (it read the runner's latest, 0.72 mm off)."""
     run("reset")  # cached: the test below reuses it ...
     run("keep")  # ... after these other runs on the same runner
-    runner(SURE).run(seed=5, budget=1, between="shuffle")
+    runner(SURE, "shuffle").run(seed=5, budget=1)
     test_reset_puts_the_object_back_and_repeats_the_recorded_ring_grasps()
 
 
@@ -278,7 +284,7 @@ def test_shuffle_places_the_object_as_drawn_and_the_hand_follows_its_yaw():
 
 def test_same_seed_same_run():
     a = run("shuffle", seed=3)
-    b = runner(SURE).run(seed=3, budget=2, between="shuffle")
+    b = runner(SURE, "shuffle").run(seed=3, budget=2)
     assert (a.beliefs, a.poses_deg, a.object_poses) == (b.beliefs, b.poses_deg, b.object_poses)
 
 
@@ -328,11 +334,11 @@ def test_with_the_pose_from_touch_the_loop_has_no_pose_sensor():
     recognizer, predictions, yaws = train_recognition([ring], RecognitionConfig(), "active")
     parts = build_physics_loop_diagram(
         recognizer, BRICK, "active", predictions, SURE, yaws,
-        pose_table=train_pose_table(recognizer, [ring]), pose_source="touch")
+        pose_table=train_pose_table(recognizer, [ring]), pose_source="touch", between="reset")
     names = {s.get_name() for s in parts.station.GetSystems()}
     assert "object_yaw_sensor" not in names and parts.yaw_sensor is None
     assert not parts.station.HasOutputPort("object_yaw")
-    trial = PhysicsLoopRunner(parts).run(seed=1, budget=2, between="reset")
+    trial = PhysicsLoopRunner(parts).run(seed=1, budget=2)
     assert trial.grasps == 2 and trial.pose_source == "touch"
     assert trial.yaw_period_deg == pytest.approx(90.0)  # the brick's square, from the ring
     assert trial.object_yaw_deg % 90.0 == pytest.approx(0.0, abs=1e-3) or \

@@ -36,8 +36,10 @@ def _ports(system) -> tuple[list[str], list[str]]:
 
 
 @functools.cache
-def station() -> GraspStation:
-    return GraspStation(BRICK)
+def station(between: str = "reset") -> GraspStation:
+    """The plain station (``reset``: the database's grasp, on the feet); the default,
+    ``keep``, adds what holds the object over a run."""
+    return GraspStation(BRICK, between=between)
 
 
 def test_the_station_exports_dotted_ports_and_the_replay_station_the_same():
@@ -47,6 +49,8 @@ def test_the_station_exports_dotted_ports_and_the_replay_station_the_same():
     assert replay_inputs == inputs
     shared = {"contacts", "grasp_count", "object_yaw"}
     assert shared <= set(replay_outputs) and shared <= set(outputs)
+    keep = _ports(station("keep"))
+    assert keep == (inputs, [*outputs, "object_centre"])  # the following wrist's reading
 
 
 def test_the_default_context_is_the_start_of_a_run():
@@ -90,10 +94,10 @@ def test_a_default_context_of_the_station_grasps_like_the_grasp_runner():
 def test_initialize_seeds_every_system_and_places_a_shuffled_object():
     ring = load(RING, check=False)
     recognizer = Recognizer.train(ring, RecognitionConfig(), seed=0)
-    parts = build_physics_loop_diagram(recognizer, BRICK)
+    parts = build_physics_loop_diagram(recognizer, BRICK, between="shuffle")
     assert _ports(parts.diagram)[1] == list(PHYSICS_OUTPUTS)
     context = parts.diagram.CreateDefaultContext()
-    initialize(parts.diagram, context, seed=7, between="shuffle")
+    initialize(parts.diagram, context, seed=7)
     for system in (parts.classifier, parts.controller):
         ctx = system.GetMyContextFromRoot(context)
         assert ctx.get_abstract_parameter(0).get_value() == 7
