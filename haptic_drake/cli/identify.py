@@ -30,6 +30,7 @@ examples:
   haptic-drake identify --object baseball --replay data/grasps_heldout100.npz --json
   haptic-drake identify --physics --object mug --exploration active --threshold 0.95 --seed 3 --between shuffle
   haptic-drake identify --object mug --leave-out mug --reject   # an object never trained on
+  haptic-drake identify --live --log session.jsonl          # a robot in the loop, JSON lines
 
 Training defaults to the committed ring of the approach policy (data/PAPER5_RING;
 data/YCB20_RING for an object beyond paper5); --replay (the grasps to
@@ -134,6 +135,9 @@ def add_identify_parser(subparsers: Any) -> argparse.ArgumentParser:
     live.add_argument("--allow-model-mismatch", action="store_true",
                       help="run even if the installed model files differ from those the "
                       "training databases were made with (a warning, and a note in --json)")
+    from haptic_drake.cli.live import add_live_options
+
+    add_live_options(p.add_argument_group("a live robot"))
     p.set_defaults(func=run_identify)
     return p
 
@@ -204,6 +208,11 @@ def run_identify(args: argparse.Namespace) -> int:
 
         print(dump_scenario(scenario), end="")
         return 0
+    from haptic_drake.cli.live import check_live_flags, run_identify_live
+
+    check_live_flags(args)
+    if args.live:  # a robot in the loop, over JSON lines
+        return run_identify_live(args, scenario)
     if args.contacts is not None or args.object is None:  # measured contacts
         from haptic_drake.cli.contacts import run_identify_contacts
 

@@ -15,6 +15,8 @@ action answer; a database without the field has every row at action 0.
 
 from __future__ import annotations
 
+import math
+
 from typing import Any
 
 import numpy as np
@@ -30,6 +32,27 @@ from haptic_drake.data.rows import reading_of_row, row_actions
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:
     """Angles to (-pi, pi]."""
     return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
+
+
+def nearest(rows: np.ndarray, relative: np.ndarray, wanted: float) -> int:
+    """Of ``rows`` (grasps at hand yaws ``relative`` to the object, rad), the one nearest
+    the ``wanted`` relative yaw: the grasp a recorded database answers a command with."""
+    return int(rows[int(np.argmin(np.abs(wrap_angle(relative - wanted))))])
+
+
+def recorded_row(db: Any, object_name: str, yaw_deg: float, action: int = 0) -> int:
+    """The row of ``db`` a :class:`RecordedGraspSource` answers a grasp of ``object_name``
+    at hand yaw ``yaw_deg`` (relative to the object) and ``action`` with: a robot backed
+    by a recorded database (``examples/fake_robot.py``)."""
+    ycb_id = resolve_object(object_name).ycb_id
+    if ycb_id not in db.objects:
+        raise HapticDrakeError(f"the database has no grasps of {ycb_id}")
+    rows = np.flatnonzero((db.object_index == db.objects.index(ycb_id))
+                          & (row_actions(db) == int(action)))
+    if rows.size == 0:
+        raise HapticDrakeError(f"the database has no grasps of {ycb_id} with action {action}")
+    return nearest(rows, np.radians(db.yaw_deg[rows] - db.object_yaw_deg[rows]),
+                   math.radians(yaw_deg))
 
 
 class RecordedGraspSource(LeafSystem):
@@ -153,9 +176,7 @@ class RecordedGraspSource(LeafSystem):
                 f"the test database has no grasps of {self._db.objects[k]} with action "
                 f"{action} (it has actions {', '.join(map(str, have))})")
         rows, relative = found
-        wanted = self._command.Eval(context)[0] - object_yaw
-        best = int(np.argmin(np.abs(wrap_angle(relative - wanted))))
-        row = int(rows[best])
+        row = nearest(rows, relative, self._command.Eval(context)[0] - object_yaw)
         yaw = object_yaw if self._still else np.radians(self._db.object_yaw_deg[row])
         state.set_value(self._state, np.array([row, count + 1, yaw]))
 
