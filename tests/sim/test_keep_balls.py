@@ -1,6 +1,6 @@
 """The small balls under the default ``keep``, through ``identify --physics`` itself: every
 grasp has at least two fingers on the ball and the ball stays on the table, whatever
-action the exploration chooses (benchmarks/README.md, "keep with every action")."""
+action the exploration chooses (docs/closed_loop.md, "With every action")."""
 
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ from tests.support import surface
 
 
 def fast_config(step_scale: float = 1.0, rigid_table: bool = False) -> GraspConfig:
-    """The default config (the levers of benchmarks/README.md are its defaults, each
+    """The default config (the levers of docs/grasp_tuning.md are its defaults, each
     measured below), optionally on the rigid table or with the step scaled."""
     config = GraspConfig()
     if rigid_table:
@@ -61,7 +61,7 @@ def _contact_change(a, b) -> tuple[float, float]:
 
 def test_the_default_read_sees_the_settled_grasp():
     """The read lever (0.6875 s, was 0.875 s): the grasp has settled by then, its
-    contacts within 1 mm / 2 deg of the later read (benchmarks/README.md: 0.4 mm / 0.9
+    contacts within 1 mm / 2 deg of the later read (docs/grasp_tuning.md: 0.4 mm / 0.9
     deg on the foam brick), while a read at 0.625 s is still closing (3-7 mm off)."""
     pose = GraspPose(yaw_deg=135.0)
 
@@ -137,7 +137,7 @@ def test_fast_grasp_touches_with_three_fingers_on_the_surface(obj):
 
 def test_fast_grasp_converges_when_the_step_is_halved():
     # Not at 75 deg: there F3 lands on the mug's rim at 1/512 s and on its body at 1/1024
-    # s, with today's defaults as with these options (benchmarks/README.md).
+    # s, with today's defaults as with these options (docs/grasp_tuning.md).
     pose = GraspPose(yaw_deg=90.0)
     a = fast_runner("025_mug").run(pose, full_cycle=False).contacts
     b = fast_runner("025_mug", 0.5).run(pose, full_cycle=False).contacts

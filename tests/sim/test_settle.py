@@ -64,9 +64,9 @@ def test_the_default_stays_the_fixed_read_and_its_config_text():
 
 @pytest.fixture(scope="module")
 def mug_reads():
-    # The mug's own approach, on which the settled read was measured (benchmarks/README.md,
-    # "Settle, then read"); with the measured policy (1 mm higher) it does not settle
-    # before the fixed read at yaw 0 ("One approach policy").
+    # The mug's own approach, on which the settled read was measured (docs/grasp_tuning.md,
+    # "Speed levers"); with the measured policy (1 mm higher) it does not settle
+    # before the fixed read at yaw 0 (docs/database.md, "Approach and actions").
     fixed = GraspConfig()
     fixed.scene.approaches = per_object_approaches()
     settled = GraspConfig()
