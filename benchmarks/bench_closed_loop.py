@@ -30,7 +30,8 @@ grasping): per run the fingers on every grasp and where the ball went; then per 
 action the grasps made with it and how many had two and three fingers on the ball.
 
 Prints Markdown tables. (``--timing`` and ``--drift`` build the loop's physics by hand,
-on the paper ring, as measured before the station: benchmarks/README.md.)
+on the paper ring, as measured before the station: docs/closed_loop.md, "What the loop
+measures".)
 """
 
 from __future__ import annotations
@@ -359,7 +360,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--between", default="keep", choices=BETWEEN,
                         help="--trials: the object between grasps (default keep: with its "
-                        "levers every object holds for 30 grasps, benchmarks/README.md)")
+                        "levers every object holds for 30 grasps, docs/closed_loop.md)")
     parser.add_argument("--budget", type=int, default=30)
     parser.add_argument("--threshold", type=float, default=0.95)
     parser.add_argument("--method", default="PN")

@@ -121,7 +121,7 @@ VARIANTS: dict[str, Callable[[GraspConfig], None]] = {
 DEFAULT_VARIANTS = ("default", "feet", "feet_compliant_table", "point", "object_hint", "read",
                     "feet+object_hint", "feet+object_hint+read", "feet_compliant_table+object_hint+read")
 """What a run measures unless told (hand_hint and period cost time and gain nothing:
-benchmarks/README.md)."""
+docs/grasp_tuning.md, "Speed levers")."""
 VARIANTS["default"].__doc__ = "the physics before the levers (defaults before issue 10)"
 VARIANTS["today"] = lambda c: None
 VARIANTS["today"].__doc__ = "today's defaults (feet on the compliant table, 10 mm hint, read at 0.6875 s)"
@@ -130,7 +130,7 @@ VARIANTS["today"].__doc__ = "today's defaults (feet on the compliant table, 10 m
 def _before_levers(c: GraspConfig) -> None:
     """The physics these levers were measured against (the defaults before issue 10):
     no feet, the models' own hints, the read at 0.875 s. Every variant starts from it,
-    so ``default`` stays the 'before' and the table in benchmarks/README.md reruns."""
+    so ``default`` stays the 'before' and the figure in docs/grasp_tuning.md reruns."""
     c.scene.table.object_feet = None
     c.scene.object_resolution_hint = None
     c.cycle.close_time = 0.75
