@@ -66,7 +66,7 @@ def _default_plant_config() -> MultibodyPlantConfig:
         # friction and normal force properly, the safe choice for grasping (drake#21225).
         discrete_contact_approximation="similar",
         # 'point' is 2.5-4.7x faster with three fingers on every object, but its contact
-        # points are poorer (benchmarks/README.md, docs/grasp_tuning.md).
+        # points are poorer (docs/grasp_tuning.md).
         contact_model="hydroelastic_with_fallback",
     )
 
@@ -222,7 +222,7 @@ class GraspAction:
 
 def default_actions() -> List[GraspAction]:
     """The action set shared by every object, chosen by measurement over ycb20 at 8 yaws
-    (benchmarks/README.md, "One approach policy"), three spreads with the palm 45 mm above
+    (docs/database.md, "Approach and actions"), three spreads with the palm 45 mm above
     the measured top: ``spread0`` (F1, F2 opposite F3: three fingers on 154 of 160
     grasps, two on the potted meat can and the sugar box at diagonal yaws; converged on
     the tuna can), ``spread30`` (160 of 160) and ``tripod`` (60 deg: 139 of 160, it closes
@@ -314,7 +314,7 @@ class TableConfig:
     object_feet: FeetConfig | None = field(default_factory=FeetConfig)
     """Stand rigid objects on three compliant feet (None: on their own bottoms). On by
     default: 1.2-1.6x faster grasps of the rigid tuna can, mug and bowl, contacts within
-    1.1 mm / 1.3 deg of those without feet and converged (benchmarks/README.md)."""
+    1.1 mm / 1.3 deg of those without feet and converged (docs/grasp_tuning.md)."""
 
     @property
     def rigid(self) -> bool:
@@ -342,7 +342,7 @@ class WristConfig:
     6 mm higher, near the rim, than the database grasp; under ``keep`` the can took about
     twice the grasps (13.2 against 6.8 with ``shuffle``, PN passive). At 2e6 (kd 4e4) the
     following station grasps as the database's within 0.04 mm at three yaws, and the can
-    takes 6.4 (benchmarks/README.md)."""
+    takes 6.4 (docs/grasp_tuning.md)."""
     planar_kd: float = 4e4
 
 
@@ -388,7 +388,7 @@ class SettleConfig:
     Settled means: at ``checks`` checks in a row, ``check_period`` apart and none before
     ``earliest``, every hand joint turns slower than ``joint_speed`` and no finger's
     contact force changes faster than ``force_rate``. The thresholds are measured
-    (benchmarks/README.md, "Settle, then read"): a closing finger turns at 2.45 rad/s, a
+    (docs/grasp_tuning.md, "Speed levers and convergence"): a closing finger turns at 2.45 rad/s, a
     finger that has stopped on the object at 0.005 rad/s or less.
     """
 
@@ -438,7 +438,7 @@ class GraspCycleConfig:
     hold_time: float = 0.0625
     """The read at 0.6875 s (was 0.875 s) is 1.2-1.45x faster with contacts within
     0.4 mm / 0.9 deg of the later read; at 0.625 s the fingers are still closing and
-    contacts move 3-7 mm (benchmarks/README.md)."""
+    contacts move 3-7 mm (docs/grasp_tuning.md)."""
     release_time: float = 0.25
     """Opening time before the retreat: 0.25 s (0.6 rad of motor) frees even the light
     foam brick wedged diagonally between F1 and F2; 0.125 s let the hand carry it off."""
@@ -518,7 +518,7 @@ class SceneConfig:
     collision geometry at build time (None: the model's own): the tet mesh of a sphere or
     cylinder (the baseball: 5 mm; boxes ignore it). Rigid objects keep theirs: a coarser
     tessellation of the rigid tuna can (6 mm to 10 mm) gained nothing measurable and
-    turned its contact normals by up to 4.7 deg (benchmarks/README.md)."""
+    turned its contact normals by up to 4.7 deg (docs/grasp_tuning.md)."""
     hand_resolution_hint: float | None = None
     """Replaces the resolution hint (m) of the hand's compliant cylinders (the fingertip
     caps, 10 mm, and the palm body, 15 mm; its boxes ignore it). None: the model's own."""

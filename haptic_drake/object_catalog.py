@@ -89,7 +89,7 @@ class CatalogObject:
     contact_resolution: Optional[float] = None
     """Vertex spacing (m) the collision mesh is simplified to (vertex clustering; the
     visual keeps every triangle): a dense scan makes every grasp slower (many small
-    contact polygons; benchmarks/README.md). Unset: 4 mm for a mesh of more than
+    contact polygons; docs/objects.md). Unset: 4 mm for a mesh of more than
     4000 triangles, else the mesh as it is; 0: never simplified."""
     stance_rpy_deg: Optional[list[float]] = None
     """How the object stands: roll, pitch, yaw (deg, fixed axes x then y then z) applied

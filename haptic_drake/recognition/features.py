@@ -58,7 +58,7 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.cross`` over the last axis, written out: the same products and differences
     (bit-identical), without its per-call axis handling, which cost 2x the arithmetic on
-    the small arrays of one grasp (benchmarks/README.md)."""
+    the small arrays of one grasp (docs/recognition.md)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)

@@ -48,7 +48,7 @@ def grasp_config_for(config: GraspConfig, between: str) -> GraspConfig:
     a grasp may tip it onto an edge or its side, and its own geometry would then pass
     through the table (the potted meat can ended upside down inside it, held up by
     its feet). So ``keep``'s objects rest on their own geometry, as a real one does:
-    slower steps, contacts within 1.1 mm / 1.3 deg of the feet's (benchmarks/README.md).
+    slower steps, contacts within 1.1 mm / 1.3 deg of the feet's (docs/closed_loop.md).
     A :class:`~haptic_drake.sim.station.GraspStation` applies it (and ``loop_for``) for
     its ``between``, so ``identify --physics`` and a loop built by hand get the same.
     """
