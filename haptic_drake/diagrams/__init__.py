@@ -59,6 +59,14 @@ from haptic_drake.sim.placement import place_object, placement, validate_between
 from haptic_drake.sim.pose_sensor import ObjectYawSensor, yaw_of
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene
 
+from haptic_drake.diagrams.factory import (  # noqa: E402 (one scenario, one station, one loop)
+    RecognitionLoop,
+    Trained,
+    make_recognition_loop,
+    make_station,
+    train,
+)
+
 _FROM_FILES = ("identify_from_files", "identify_in_physics_from_files")
 
 

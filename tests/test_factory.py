@@ -1,0 +1,74 @@
+"""One scenario, one station, one loop: what a Drake user composes from
+``make_station``, ``train`` and ``make_recognition_loop`` under a plain ``AdvanceTo`` is
+what ``identify`` runs, grasp for grasp."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from haptic_drake.diagrams import make_recognition_loop, make_station, train
+from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
+from haptic_drake.errors import ConfigError
+from haptic_drake.scenario import Scenario
+from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
+
+RING = Path(__file__).resolve().parents[1] / "data" / "grasps_paper5_ring120x3.npz"
+SURE = 1.0 - 1e-12
+
+
+def _scenario(**fields) -> Scenario:
+    scenario = Scenario(object="foam_brick", train=[str(RING)], seed=2, **fields)
+    return replace(scenario, recognition=replace(scenario.recognition, threshold=SURE))
+
+
+def _beliefs(loop, station, grasps: int, seed: int) -> list[list[float]]:
+    """The classifier's belief after each of ``grasps`` grasps, under plain AdvanceTo."""
+    simulator = Simulator(loop.diagram)
+    context = simulator.get_mutable_context()
+    initialize(loop.diagram, context, seed)
+    s, out = station.schedule, []
+    for k in range(grasps):
+        simulator.AdvanceTo(k * s.period + s.classify_offset + 1e-9)
+        out.append(loop.classifier.belief(loop.classifier.GetMyContextFromRoot(context)).tolist())
+    return out
+
+
+@pytest.mark.slow
+def test_the_four_calls_run_what_identify_physics_runs():
+    scenario = _scenario()
+    station = make_station(scenario)
+    assert isinstance(station, GraspStation) and station.between == "keep"
+    loop = make_recognition_loop(station, train(scenario), scenario)
+    mine = _beliefs(loop, station, 3, scenario.seed)
+    cli, _ = identify_in_physics_from_files("foam_brick", train=[RING], seed=2, budget=3,
+                                            threshold=SURE)
+    assert mine == cli.beliefs
+
+
+def test_the_replay_scenario_runs_what_identify_runs():
+    scenario = _scenario(replay=str(RING))
+    station = make_station(scenario)
+    assert isinstance(station, ReplayStation)
+    loop = make_recognition_loop(station, train(scenario), scenario)
+    cli, _ = identify_from_files("foam_brick", train=[RING], seed=2, budget=4, threshold=SURE)
+    assert _beliefs(loop, station, 4, scenario.seed) == cli.beliefs
+
+
+def test_into_a_users_own_builder():
+    scenario = _scenario(replay=str(RING))
+    builder = DiagramBuilder()
+    station = make_station(scenario, builder)
+    loop = make_recognition_loop(station, train(scenario), scenario, builder)
+    assert loop.diagram is None  # the user builds
+    names = [s.get_name() for s in builder.Build().GetSystems()]
+    assert names == ["station", "ppf_classifier", "exploration_controller"]
+
+
+def test_a_scenario_without_an_object_is_one_error():
+    with pytest.raises(ConfigError, match="names no object"):
+        make_station(Scenario())
