@@ -72,3 +72,20 @@ def test_into_a_users_own_builder():
 def test_a_scenario_without_an_object_is_one_error():
     with pytest.raises(ConfigError, match="names no object"):
         make_station(Scenario())
+
+
+@pytest.mark.slow
+def test_the_readme_screenful_runs_and_names_the_bowl():
+    """The README's composition example, as it stands there (three grasps of the bowl)."""
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    (block,) = [b for b in re.findall(r"^```python\n(.*?)^```", readme, flags=re.M | re.S)
+                if "make_station" in b]
+    space: dict = {}
+    exec(compile(block, "README.md", "exec"), space)
+    loop, simulator = space["loop"], space["simulator"]
+    classifier = loop.classifier
+    belief = classifier.belief(classifier.GetMyContextFromRoot(simulator.get_context()))
+    assert classifier.objects[int(belief.argmax())] == "024_bowl"
+    assert classifier.grasps_used(classifier.GetMyContextFromRoot(simulator.get_context())) >= 2
