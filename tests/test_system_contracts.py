@@ -195,6 +195,17 @@ def _measured_source() -> Case:
     return Case(functools.partial(MeasuredContactSource, grasps, 1.0, 0.25))
 
 
+def _reply_source() -> Case:
+    from pydrake.common.value import AbstractValue
+
+    from haptic_drake.diagrams.live import GraspReply, ReplyGraspSource
+
+    replies = (AbstractValue.Make(GraspReply(_contacts(0.0), _reading(0.1))),
+               AbstractValue.Make(GraspReply(_contacts(0.02), _reading(0.12))))
+    return Case(ReplyGraspSource, {"grasp_yaw": ([0.3], [1.2]), "grasp_action": ([0.0], [1.0]),
+                                   "reply": replies})
+
+
 @functools.cache
 def _recognizer():
     from haptic_drake.recognition import Recognizer
@@ -256,6 +267,7 @@ CASES: dict[str, Callable[[], Case]] = {
     "ObjectTopSensor": _top_sensor, "ObjectCentreSensor": _centre_sensor,
     "GraspSequencer": _sequencer, "GraspCycler": _cycler,
     "RecordedGraspSource": _replay_source, "MeasuredContactSource": _measured_source,
+    "ReplyGraspSource": _reply_source,
     "PPFClassifier": _classifier, "ExplorationController": _controller,
     "SettleDetector": _settle_detector, "PoseBeliefClassifier": _pose_classifier,
 }
@@ -356,7 +368,7 @@ def _arrays(value: Any) -> list[np.ndarray]:
 
 
 ALIASING_CASES = ("ContactExtractor", "GraspCycler", "HandStateExtractor",
-                  "MeasuredContactSource", "RecordedGraspSource")
+                  "MeasuredContactSource", "RecordedGraspSource", "ReplyGraspSource")
 """The systems with a Python (abstract) output that holds float arrays."""
 
 

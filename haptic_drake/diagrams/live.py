@@ -76,7 +76,7 @@ class ReplyGraspSource(LeafSystem):
             lambda c, out: out.set_value(_copy(self._last(c).contacts)), prerequisites_of_calc=deps)
         self.DeclareAbstractOutputPort(
             "hand_reading", lambda: AbstractValue.Make(HandReading()),
-            lambda c, out: out.set_value(self._last(c).hand), prerequisites_of_calc=deps)
+            lambda c, out: out.set_value(_copy_hand(self._last(c).hand)), prerequisites_of_calc=deps)
         for name, index in (("grasp_count", 0), ("action", 1)):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, out, i=index: out.SetAtIndex(
@@ -95,6 +95,11 @@ class ReplyGraspSource(LeafSystem):
         action = self._action_in.Eval(context)[0] if self._action_in.HasValue(context) else 0.0
         state.get_mutable_abstract_state(0).set_value(self._reply.Eval(context))
         state.get_mutable_discrete_state(0).set_value(np.array([count + 1.0, action]))
+
+
+def _copy_hand(h: HandReading) -> HandReading:
+    return HandReading(float(h.palm_height), np.array(h.finger_joints, dtype=float),
+                       bool(h.palm_contact))
 
 
 def _copy(c: FingerContacts) -> FingerContacts:
