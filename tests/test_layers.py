@@ -47,3 +47,97 @@ def test_no_benchmark_edits_the_import_path():
     offenders = [p.name for p in sorted((ROOT / "benchmarks").glob("*.py"))
                  if "sys.path" in p.read_text(encoding="utf-8")]
     assert not offenders, offenders
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """haptic_drake's modules and what each imports of the package, at any depth of its
+    code (``if TYPE_CHECKING:`` blocks, type hints only, left out)."""
+    package = ROOT / "haptic_drake"
+    modules = {}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        modules[name] = path
+
+    def owner(target: str) -> str | None:
+        while target and target not in modules:
+            target = target.rpartition(".")[0]
+        return target or None
+
+    graph = {}
+    for name, path in modules.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING":
+                node.body = []
+        found = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                found |= {node.module, *(f"{node.module}.{a.name}" for a in node.names)}
+            elif isinstance(node, ast.Import):
+                found |= {a.name for a in node.names}
+        is_package = path.name == "__init__.py"
+        graph[name] = {o for o in map(owner, (f for f in found if f.startswith("haptic_drake")))
+                       if o and o != name and not (is_package and o.startswith(name + "."))}
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[frozenset[str]]:
+    """The strongly connected components of more than one node (Tarjan)."""
+    index, low, stack, on, found, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.add(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(frozenset(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+KNOWN_MODULE_CYCLE = frozenset({
+    "haptic_drake.approach_config", "haptic_drake.assets.user_models", "haptic_drake.catalog",
+    "haptic_drake.config", "haptic_drake.object_catalog"})
+"""The one import cycle left (docs/architecture.md): the catalogue, the configs and the
+object model generators. Breaking it moves generator modules whose names are written
+into the committed model files, so it waits for the next re-collection of the databases."""
+
+
+def test_no_new_import_cycle_among_modules():
+    assert set(_cycles(_module_graph())) <= {KNOWN_MODULE_CYCLE}
+
+
+def test_no_new_import_cycle_among_subpackages():
+    """Between subpackages (a top-level module counts as its own): only the known cycle,
+    and sim's replay station reading data's recorded-grasp source."""
+    modules = _module_graph()
+
+    def part(name: str) -> str:
+        pieces = name.split(".")
+        return pieces[1] if len(pieces) > 2 or (ROOT / "haptic_drake" / pieces[-1]).is_dir() else name
+
+    graph: dict[str, set[str]] = {}
+    for name, targets in modules.items():
+        graph.setdefault(part(name), set()).update(part(t) for t in targets if part(t) != part(name))
+    known = {frozenset({"haptic_drake.approach_config", "haptic_drake.catalog", "haptic_drake.config",
+                        "haptic_drake.object_catalog", "assets"}), frozenset({"data", "sim"})}
+    assert set(_cycles(graph)) <= known
