@@ -19,7 +19,7 @@ VARIANT: ``base`` or parts joined with ``+``:
 """
 import sys, math, numpy as np
 from pydrake.systems.analysis import Simulator
-import haptic_drake.sim.cycle as cyc
+import haptic_drake.sim.loop_timing as cyc  # loop_setpoints calls place_setpoints there
 from haptic_drake.sim.cycle import LoopCycleConfig
 from haptic_drake.sim.station import GraspStation
 from haptic_drake.sim.grasp import grip_setpoint

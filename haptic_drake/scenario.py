@@ -3,7 +3,7 @@
 
 A scenario gathers the config roots a run needs, which had to be combined by hand: the
 scene, physics and grasp cycle (``grasp``: a :class:`~haptic_drake.config.GraspConfig`),
-the closed loop's timing (``loop``: a :class:`~haptic_drake.sim.cycle.LoopCycleConfig`),
+the closed loop's timing (``loop``: a :class:`~haptic_drake.sim.loop_config.LoopCycleConfig`),
 recognition (``recognition``: method, likelihood, noise, threshold: a
 :class:`~haptic_drake.recognition.config.RecognitionConfig`), the exploration, the
 between-grasp placement, the seed, the grasp budget and the databases. Every section is
@@ -17,8 +17,6 @@ one under ``grasp:`` or ``recognition:``. Missing keys keep their defaults.
 No ``from __future__ import annotations`` here: pydrake's YAML reads real field types.
 """
 
-import dataclasses
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import List, Optional
@@ -28,19 +26,8 @@ from haptic_drake.config_checks import choice
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.recognition.config import RecognitionConfig
-from haptic_drake.sim.cycle import LoopCycleConfig
+from haptic_drake.sim.loop_config import LoopCycleConfig
 from haptic_drake.sim.placement import BETWEEN
-
-
-def _real_field_types(cls: type) -> None:
-    """pydrake's YAML reads ``dataclasses.fields(cls)[i].type``; a module written with
-    postponed annotations (sim/cycle.py) leaves strings there: resolve them once."""
-    hints = typing.get_type_hints(cls)
-    for f in dataclasses.fields(cls):
-        f.type = hints[f.name]
-
-
-_real_field_types(LoopCycleConfig)
 
 
 @dataclass
