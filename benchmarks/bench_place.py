@@ -116,7 +116,8 @@ def trace(object_id: str, yaw: float = 0.3) -> None:
     print("|---|---|---|---|---|")
     for i in range(int(t.loop.place_lower_time * 512) + 1):
         simulator.AdvanceTo(start + i / 512)
-        stop, _, held, _ = cycler_context.get_discrete_state(2).get_value()
+        place = cycler.place_state(cycler_context)
+        stop, held = place.stop, place.held
         z = plant.GetFreeBodyPose(plant.GetMyContextFromRoot(context),
                                   station.scene.object_body).translation()[2]
         print(f"| {i / 512:.4f} | {cycler.place_load(cycler_context):.3f} | {held:.3f} | "

@@ -43,7 +43,7 @@ def run(obj, grasps, loop=None):
                 vmax, umax = math.hypot(v[0], v[1]), ctx.get_time() - latch
             if opened is None and ctx.get_time() - latch > t.read + t.loop.place_lower_time:
                 cc = station.cycler.GetMyContextFromRoot(ctx)
-                opened = cc.get_discrete_state(station.cycler._open_from).get_value().copy()
+                opened = station.cycler.release_state(cc).to_vector()
         pc = plant.GetMyContextFromRoot(ctx)
         X = plant.GetFreeBodyPose(pc, body).translation()
         v = plant.EvalBodySpatialVelocityInWorld(pc, body).translational()

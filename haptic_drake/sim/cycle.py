@@ -33,7 +33,8 @@ defaults make longer than the 0.67 s the most closed grasp (the foam brick's, 1.
 at the read) needs at Barrett's 2.45 rad/s.
 
 The loop's config is in :mod:`haptic_drake.sim.loop_config`, its timing and setpoints
-in :mod:`haptic_drake.sim.loop_timing`; every name they define is importable from here too.
+in :mod:`haptic_drake.sim.loop_timing` and the names of the cycler's state in
+:mod:`haptic_drake.sim.cycle_state`; every name they define is importable from here too.
 """
 
 from __future__ import annotations
@@ -53,6 +54,10 @@ from pydrake.systems.framework import (
 from haptic_drake.config import ApproachConfig, GraspCycleConfig
 from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.errors import ConfigError
+from haptic_drake.sim.cycle_state import (
+    GraspsRead, Latched, LeadReadings, LeadUntil, PlaceState, PlanarState, ReleaseState,
+    StateLayout,
+)
 from haptic_drake.sim.grasp import ActionPlan
 from haptic_drake.sim.hand import GRIP_SIZE
 from haptic_drake.sim.loop_config import (  # noqa: F401 (re-exported)
@@ -65,9 +70,9 @@ from haptic_drake.sim.loop_timing import (  # noqa: F401 (re-exported)
 )
 
 __all__ = [
-    "GraspCycler", "LoopCycleConfig",
-    "LoopTiming", "PLACE_RAMP", "PLACE_WATCH_FROM",
-    "follow_velocity", "gentle_open", "home_carry",
+    "GraspCycler", "GraspsRead", "Latched", "LeadReadings", "LeadUntil", "LoopCycleConfig",
+    "LoopTiming", "PLACE_RAMP", "PLACE_WATCH_FROM", "PlaceState", "PlanarState",
+    "ReleaseState", "StateLayout", "follow_velocity", "gentle_open", "home_carry",
     "loop_for", "loop_setpoints", "lowering", "place_setpoints", "planar_setpoint",
     "slow_open_times", "support_took_load", "top_turn_lift", "turn_lift", "wrap_to_pi",
 ]
@@ -110,11 +115,14 @@ class GraspCycler(LeafSystem):
         grasp_action (1): the action index of the current cycle (latched).
         planar_desired_state (4): x, y and their rates for the planar wrist servos
             (``loop.follow``): to the centre latched, while the hand turns.
-    State: discrete [latch time, yaw from, yaw to, wrist slide at the latch, wrist
-        offset, lift, action], [grasps read], the place's [depth to stop at, depth
-        bound, load held at the read, force-aware 0/1], the planar wrist's [x, y
-        from, x, y to, carry x, y] and the release's [motor angles at the open's start,
-        measured 0/1]; abstract: the contacts and the hand's reading of the last read.
+    State: discrete, one group per layout of :mod:`~haptic_drake.sim.cycle_state`, in
+        this order (:attr:`STATE_LAYOUTS`): what the latch fixed (:class:`Latched`), the
+        grasps read (:class:`GraspsRead`), the place's depths and load
+        (:class:`PlaceState`), the release's motor angles (:class:`ReleaseState`), the
+        planar wrist's moves (:class:`PlanarState`), the follow's centre readings
+        (:class:`LeadReadings`) and the lead's end (:class:`LeadUntil`); read them by
+        name with :meth:`latched`, :meth:`place_state`, ... Abstract: the contacts and
+        the hand's reading of the last read.
     Events (period ``timing.period``): a discrete update at ``timing.first_latch`` (mod
         the period) latches the yaw, turned the short way round (the wrist joint is
         unbounded); an unrestricted update ``timing.read`` later latches the contacts and
@@ -132,6 +140,10 @@ class GraspCycler(LeafSystem):
     The run starts with the hand lifted at yaw 0 (``wrist_approach = start_offset -
     lift``): the state before the first latch holds it there.
     """
+
+    STATE_LAYOUTS: tuple[type[StateLayout], ...] = (
+        Latched, GraspsRead, PlaceState, ReleaseState, PlanarState, LeadReadings, LeadUntil)
+    """The discrete-state groups' layouts, by group index."""
 
     def __init__(self, cycle: GraspCycleConfig, loop: LoopCycleConfig,
                  approach: ApproachConfig, lift: float, time_step: float = 1.0 / 512.0,
@@ -157,20 +169,21 @@ class GraspCycler(LeafSystem):
         )
         # Before the first latch: a cycle that ended long ago (hand lifted, yaw 0).
         start = self.start_offset = float(start_offset)
-        self._cycle = self.DeclareDiscreteState(
-            np.array([-1e6, 0.0, 0.0, start - self._lift, start, self._lift, 0.0]))
-        self._count = self.DeclareDiscreteState(np.zeros(1))
+        self._cycle = self.DeclareDiscreteState(Latched(
+            latch_time=-1e6, yaw_from=0.0, yaw_to=0.0, slide_from=start - self._lift,
+            offset=start, lift=self._lift, action=0.0).to_vector())
+        self._count = self.DeclareDiscreteState(np.zeros(GraspsRead.size()))
         self._read = self.DeclareAbstractState(AbstractValue.Make(FingerContacts()))
         self._hand_in = self.DeclareAbstractInputPort(
             "hand_reading", AbstractValue.Make(HandReading()))
         self._read_hand = self.DeclareAbstractState(AbstractValue.Make(HandReading()))
         # The place phase: how high the object is held (a sensor's), latched at the read.
         self._height_in = self.DeclareVectorInputPort("object_height", 1)
-        self._place = self.DeclareDiscreteState(np.zeros(4))  # [stop, bound, held, force]
+        self._place = self.DeclareDiscreteState(np.zeros(PlaceState.size()))
         self._force_in = self.DeclareVectorInputPort("approach_force", 1)
         # The gentle release: the finger motors' angles, latched at the open's start.
         self._motor_in = self.DeclareVectorInputPort("motor", 3)
-        self._open_from = self.DeclareDiscreteState(np.zeros(7))  # [motor, slow time, measured]
+        self._open_from = self.DeclareDiscreteState(np.zeros(ReleaseState.size()))
         deps = {self.time_ticket(), self.discrete_state_ticket(self._cycle),
                 self.discrete_state_ticket(self._place),
                 self.discrete_state_ticket(self._open_from)}
@@ -183,7 +196,7 @@ class GraspCycler(LeafSystem):
         self.DeclareStateOutputPort("grasp_count", self._count)
         self.DeclareVectorOutputPort(
             "grasp_action", 1,
-            lambda c, o: o.SetAtIndex(0, c.get_discrete_state(self._cycle).get_value()[6]),
+            lambda c, o: o.SetAtIndex(0, self.latched(c).action),
             prerequisites_of_calc={self.discrete_state_ticket(self._cycle)})
         t = self._timing
         self.DeclarePeriodicDiscreteUpdateEvent(t.period, t.first_latch, self._latch)
@@ -198,13 +211,15 @@ class GraspCycler(LeafSystem):
                 t.period, t.first_latch + t.read + loop.place_lower_time, self._latch_open)
         # The planar wrist (loop.follow): from where it was to the centre latched.
         self._centre_in = self.DeclareVectorInputPort("object_centre", 2)
-        self._centre = self.DeclareDiscreteState(np.zeros(8))  # from, to, carry, velocity
-        # The follow's lead: the centre read follow_lead_window and half that before each
-        # latch [x, y, x, y, read 0/1].
-        self._centre_before = self.DeclareDiscreteState(np.zeros(5))
+        self._centre = self.DeclareDiscreteState(np.zeros(PlanarState.size()))
+        # The follow's lead: the centre read follow_lead_window and half that before each latch.
+        self._centre_before = self.DeclareDiscreteState(np.zeros(LeadReadings.size()))
         self._lead = bool(loop.follow and loop.place and loop.follow_lead > 0)
         # How long this cycle's lead lasts: follow_lead, or until a finger first touched.
-        self._lead_until = self.DeclareDiscreteState(np.array([loop.follow_lead]))
+        self._lead_until = self.DeclareDiscreteState(LeadUntil(loop.follow_lead).to_vector())
+        groups = (self._cycle, self._count, self._place, self._open_from, self._centre,
+                  self._centre_before, self._lead_until)
+        assert groups == tuple(range(len(self.STATE_LAYOUTS)))  # the layouts' order
         if self._lead:
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._watch_touch)
             w = loop.follow_lead_window
@@ -226,27 +241,56 @@ class GraspCycler(LeafSystem):
     def lift(self) -> float:
         return self._lift
 
+    def _state(self, context: Context, group: int) -> StateLayout:
+        """Discrete-state group ``group`` of ``context`` (the cycler's), by name."""
+        return self.STATE_LAYOUTS[group].from_vector(context.get_discrete_state(group).get_value())
+
+    def latched(self, context: Context) -> Latched:
+        """What the latch fixed for the current cycle."""
+        return self._state(context, self._cycle)
+
+    def place_state(self, context: Context) -> PlaceState:
+        """The current cycle's place phase (latched at the read, watched while lowering)."""
+        return self._state(context, self._place)
+
+    def release_state(self, context: Context) -> ReleaseState:
+        """The gentle release's motor angles and slow times (latched at the open's start)."""
+        return self._state(context, self._open_from)
+
+    def planar_state(self, context: Context) -> PlanarState:
+        """The planar wrist's moves of the current cycle (``loop.follow``)."""
+        return self._state(context, self._centre)
+
+    def lead_readings(self, context: Context) -> LeadReadings:
+        """The object's centre read before the latch, for the follow's lead."""
+        return self._state(context, self._centre_before)
+
+    def lead_until(self, context: Context) -> float:
+        """How long after the latch the current cycle's lead lasts (s)."""
+        return self._state(context, self._lead_until).until
+
     def grasps_read(self, context: Context) -> int:
-        return int(context.get_discrete_state(self._count).get_value()[0])
+        return int(self._state(context, self._count).count)
 
     def latch_time(self, context: Context) -> float:
-        return float(context.get_discrete_state(self._cycle).get_value()[0])
+        return self.latched(context).latch_time
 
     def hand_yaw(self, context: Context) -> float:
         """The latched hand yaw of the current cycle (rad, in [0, 2 pi))."""
-        return float(context.get_discrete_state(self._cycle).get_value()[2] % (2.0 * math.pi))
+        return float(self.latched(context).yaw_to % (2.0 * math.pi))
 
     def action(self, context: Context) -> int:
         """The latched action index of the current cycle."""
-        return int(context.get_discrete_state(self._cycle).get_value()[6])
+        return int(self.latched(context).action)
 
     def _latch(self, context: Context, state: DiscreteValues) -> None:
-        _, _, yaw_now, _, offset, lift, _ = context.get_discrete_state(self._cycle).get_value()
+        last = self.latched(context)
+        yaw_now = last.yaw_to
         target = float(self._yaw_in.Eval(context)[0])
         yaw_to = yaw_now + wrap_to_pi(target - yaw_now)
         plan = self.plan
         k = plan.index(self._action_in.Eval(context)[0]) if self._action_in.HasValue(context) else 0
-        slide_now = offset - lift  # lifted, where the last cycle left the wrist
+        slide_now = last.offset - last.lift  # lifted, where the last cycle left the wrist
         new_offset, new_lift = 0.0, self._lift
         if self._top_in.HasValue(context):  # the height and the lift from the measured top
             top = float(self._top_in.Eval(context)[0])
@@ -255,42 +299,43 @@ class GraspCycler(LeafSystem):
             if approach.direction == "top":
                 new_lift = top_turn_lift(approach.height - new_offset, approach.standoff, top,
                                          self._timing.loop.clearance)
-        state.set_value(self._cycle, np.array(
-            [context.get_time(), yaw_now, yaw_to, slide_now, new_offset, new_lift, k]))
+        state.set_value(self._cycle, Latched(
+            latch_time=context.get_time(), yaw_from=yaw_now, yaw_to=yaw_to, slide_from=slide_now,
+            offset=new_offset, lift=new_lift, action=k).to_vector())
         if self._timing.loop.follow and self._centre_in.HasValue(context):
-            centre = context.get_discrete_state(self._centre).get_value()
+            planar = self.planar_state(context)
             loop = self._timing.loop
             # where the last cycle left the planar wrist
-            lead = context.get_discrete_state(self._lead_until).get_value()[0]
-            here = centre[2:4] + centre[4:6] + centre[6:8] * lead
+            here = planar.target + planar.carry + planar.velocity * self.lead_until(context)
             now = self._centre_in.Eval(context)
-            before = context.get_discrete_state(self._centre_before).get_value()
-            velocity = (follow_velocity(before[:2], before[2:4], now, loop.follow_lead_window,
+            before = self.lead_readings(context)
+            velocity = (follow_velocity(before.first, before.middle, now, loop.follow_lead_window,
                                         loop.follow_lead, loop.follow_lead_step)
-                        if self._lead and before[4] else np.zeros(2))
-            state.set_value(self._centre, np.concatenate([here, now, np.zeros(2), velocity]))
-            state.set_value(self._lead_until, np.array([loop.follow_lead]))
+                        if self._lead and before.read else np.zeros(2))
+            state.set_value(self._centre, PlanarState(
+                start=here, target=now, carry=np.zeros(2), velocity=velocity).to_vector())
+            state.set_value(self._lead_until, LeadUntil(loop.follow_lead).to_vector())
 
     def _watch_touch(self, context: Context, state: DiscreteValues) -> None:
         # Every step while the hand leads: a finger touching the object (the contacts
         # the hand feels) ends the lead there, so the hand does not drag what it holds.
         u = context.get_time() - self.latch_time(context)
-        until = context.get_discrete_state(self._lead_until).get_value()[0]
+        until = self.lead_until(context)
         if not self._timing.grasp_start <= u < until or not self._contacts_in.HasValue(context):
             return
         if self._contacts_in.Eval(context).num_valid > 0:
-            state.set_value(self._lead_until, np.array([u]))
+            state.set_value(self._lead_until, LeadUntil(u).to_vector())
 
     def _read_centre_first(self, context: Context, state: DiscreteValues) -> None:
         if self._centre_in.HasValue(context):
-            state.set_value(self._centre_before, np.concatenate(
-                [self._centre_in.Eval(context), np.zeros(3)]))
+            state.set_value(self._centre_before, LeadReadings(
+                first=self._centre_in.Eval(context), middle=np.zeros(2), read=0.0).to_vector())
 
     def _read_centre_middle(self, context: Context, state: DiscreteValues) -> None:
         if self._centre_in.HasValue(context):
-            before = context.get_discrete_state(self._centre_before).get_value().copy()
-            before[2:4], before[4] = self._centre_in.Eval(context), 1.0
-            state.set_value(self._centre_before, before)
+            before = self.lead_readings(context)
+            state.set_value(self._centre_before, before.replace(
+                middle=self._centre_in.Eval(context), read=1.0).to_vector())
 
     def _read_out(self, context: Context, state: State) -> None:
         c = self._contacts_in.Eval(context)  # a reference into the extractor's cache: copy
@@ -299,12 +344,12 @@ class GraspCycler(LeafSystem):
         h = self._hand_in.Eval(context) if self._hand_in.HasValue(context) else HandReading()
         state.get_mutable_abstract_state(self._read_hand).set_value(
             HandReading(h.palm_height, h.finger_joints.copy(), h.palm_contact))
-        count = context.get_discrete_state(self._count).get_value()
-        state.get_mutable_discrete_state(self._count).SetFromVector(count + 1.0)
+        read = GraspsRead(self._state(context, self._count).count + 1.0)
+        state.get_mutable_discrete_state(self._count).SetFromVector(read.to_vector())
 
     def place_depth(self, context: Context) -> float:
         """How far this cycle's place phase lowers the object (m)."""
-        return float(context.get_discrete_state(self._place).get_value()[0])
+        return self.place_state(context).stop
 
     def place_load(self, context: Context) -> float:
         """The load the wrist carries now (N, up along a top approach): minus the approach
@@ -317,16 +362,16 @@ class GraspCycler(LeafSystem):
         height = float(self._height_in.Eval(context)[0]) if self._height_in.HasValue(context) else 0.0
         lower = self.plan.approaches[self.action(context)].direction == "top"
         if loop.place_home and self._centre_in.HasValue(context):  # carry it home
-            centre = context.get_discrete_state(self._centre).get_value()
-            state.set_value(self._centre, np.concatenate(
-                [centre[:4], home_carry(self._centre_in.Eval(context), loop.place_home_step),
-                 centre[6:8]]))
+            carry = home_carry(self._centre_in.Eval(context), loop.place_home_step)
+            state.set_value(self._centre, self.planar_state(context).replace(carry=carry).to_vector())
         if not self._force_in.HasValue(context):  # by the height alone
             depth = max(0.0, height - loop.place_margin) if lower else 0.0
-            state.set_value(self._place, np.array([depth, 0.0, 0.0, 0.0]))
+            state.set_value(self._place, PlaceState(
+                stop=depth, bound=0.0, held=0.0, force_aware=0.0).to_vector())
             return
         bound = max(0.0, height + loop.place_search) if lower else 0.0
-        state.set_value(self._place, np.array([bound, bound, 0.0, 1.0]))  # held: not yet
+        state.set_value(self._place, PlaceState(  # held: not yet
+            stop=bound, bound=bound, held=0.0, force_aware=1.0).to_vector())
 
     def _watch_place(self, context: Context, state: DiscreteValues) -> None:
         # Every step: lean unless lowering. Stops the lowering where it is once the
@@ -335,21 +380,21 @@ class GraspCycler(LeafSystem):
         s = context.get_time() - self.latch_time(context) - self._timing.read
         if not PLACE_WATCH_FROM <= s < loop.place_lower_time:
             return
-        stop, bound, held, force = context.get_discrete_state(self._place).get_value()
-        if not force:
+        place = self.place_state(context)
+        if not place.force_aware:
             return
-        depth, _ = lowering(s, bound, loop.place_lower_time)
-        if depth >= stop:  # stopped (or at the bound)
+        depth, _ = lowering(s, place.bound, loop.place_lower_time)
+        if depth >= place.stop:  # stopped (or at the bound)
             return
         load = self.place_load(context)
-        if held <= 0.0:  # the first watch: at a steady speed, the load is what it carries
-            held = load
-            if held < loop.place_min_load:  # nothing carried: open where it is
-                state.set_value(self._place, np.array([depth, bound, loop.place_min_load, force]))
+        if place.held <= 0.0:  # the first watch: at a steady speed, the load is what it carries
+            if load < loop.place_min_load:  # nothing carried: open where it is
+                state.set_value(self._place, place.replace(
+                    stop=depth, held=loop.place_min_load).to_vector())
                 return
-            state.set_value(self._place, np.array([stop, bound, held, force]))
-        elif support_took_load(load, held, loop.place_release):
-            state.set_value(self._place, np.array([depth, bound, held, force]))
+            state.set_value(self._place, place.replace(held=load).to_vector())
+        elif support_took_load(load, place.held, loop.place_release):
+            state.set_value(self._place, place.replace(stop=depth).to_vector())
 
     def _latch_open(self, context: Context, state: DiscreteValues) -> None:
         # The open's start: where the finger motors are (stalled, below the command).
@@ -360,22 +405,23 @@ class GraspCycler(LeafSystem):
                         if self._hand_in.HasValue(context) else np.full(3, np.nan))
             slow = slow_open_times(motor, proximal, loop.place_open_clear, loop.place_open_speed,
                                    loop.place_slow_time)
-            state.set_value(self._open_from, np.concatenate([motor, slow, [1.0]]))
+            state.set_value(self._open_from, ReleaseState(
+                motor=motor, slow_times=slow, measured=1.0).to_vector())
 
     def _calc_planar(self, context: Context, output: BasicVector) -> None:
         u = context.get_time() - self.latch_time(context)
         output.SetFromVector(planar_setpoint(
-            u, self._timing, context.get_discrete_state(self._centre).get_value(),
-            context.get_discrete_state(self._lead_until).get_value()[0]))
+            u, self._timing, self.planar_state(context).to_vector(), self.lead_until(context)))
 
     def _setpoints(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        latch, yaw_from, yaw_to, slide_from, offset, lift, k = (
-            context.get_discrete_state(self._cycle).get_value())
-        stop, bound, _, force = context.get_discrete_state(self._place).get_value()
-        open_from = context.get_discrete_state(self._open_from).get_value()
-        return loop_setpoints(context.get_time() - latch, self._timing, self.plan.approaches[int(k)],
-                              lift, yaw_from, yaw_to, stop, offset, slide_from,
-                              bound if force else None, open_from[:6] if open_from[6] else None,
+        c, place, release = (self.latched(context), self.place_state(context),
+                             self.release_state(context))
+        open_from = (np.concatenate([release.motor, release.slow_times])
+                     if release.measured else None)
+        return loop_setpoints(context.get_time() - c.latch_time, self._timing,
+                              self.plan.approaches[int(c.action)], c.lift, c.yaw_from, c.yaw_to,
+                              place.stop, c.offset, c.slide_from,
+                              place.bound if place.force_aware else None, open_from,
                               self._close_speed)
 
     def _calc_grip(self, context: Context, output: BasicVector) -> None:

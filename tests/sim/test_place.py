@@ -166,7 +166,7 @@ def test_the_station_stops_the_lowering_of_a_held_object_on_the_support():
     t = cycler.timing
     simulator.AdvanceTo(t.first_latch + t.read + 1.0 / 512)
     lifted = plant.GetFreeBodyPose(plant_context, body).translation()[2]
-    bound = cycler_context.get_discrete_state(2).get_value()[1]
+    bound = cycler.place_state(cycler_context).bound
     assert lifted > 0.005 and bound == pytest.approx(lifted + PLACE.place_search, abs=1e-3)
     simulator.AdvanceTo(t.first_latch + t.read + PLACE.place_lower_time)
     assert cycler.place_depth(cycler_context) < bound - 0.002  # stopped by the load
