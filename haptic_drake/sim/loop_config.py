@@ -83,9 +83,8 @@ class LoopCycleConfig:
     small ball's fingers have all broken away (TorqueSwitch) and squeeze it with
     16-30 N; opening at full speed swings only the distals, whose tips slide down the
     ball and press it into the table, then the clutches re-engage unevenly and it
-    squirts out at 300-440 mm/s (benchmarks/README.md, "Why the balls still leave the
-    table"). Opened slowly (and with the wrist rising, ``place_open_rise``) the tips
-    let go of it without a push. Without a motor reading: at once, as before."""
+    squirts out at 300-440 mm/s (docs/closed_loop.md). Opened slowly (and with the wrist
+    rising, ``place_open_rise``) the tips let go of it without a push. Without a motor reading: at once, as before."""
     place_open_clear: float = 0.1
     """The slow opening of each finger lasts until its proximal joint has opened by this
     much (rad) from where the encoders read it at the open's start: until its motor,
@@ -94,7 +93,7 @@ class LoopCycleConfig:
     proximal pulls the tip away from the object). The golf ball's fingers then open
     slowly for 0.43-0.54 s; a finger that closed without breaking away opens slowly for
     only ``place_open_clear / place_open_speed``. Switched to full speed at a fixed
-    0.375 s the golf ball and the racquetball were flung again (benchmarks/README.md)."""
+    0.375 s the golf ball and the racquetball were flung again (docs/closed_loop.md)."""
     place_slow_time: float = 32.0 / 64.0
     """The slow opening lasts at most this long (s, at most ``place_open_time``): the
     fingers then have the retreat, rise, turn and descent (0.44 s) and
@@ -117,7 +116,7 @@ class LoopCycleConfig:
     fraction of the load it carried once lowering at a steady speed (PLACE_WATCH_FROM
     in), measured: the foam brick's 0.275 N and the mug's 1.17 N steady within 2 %
     (after a 0.1-0.14 N overshoot that decays), then a drop within 2-3 steps of the
-    first touch (benchmarks/README.md)."""
+    first touch (docs/closed_loop.md)."""
     place_min_load: float = 0.02
     """Below this load then (N) the hand carries nothing: it opens where it is."""
     follow: Optional[bool] = None
@@ -125,19 +124,19 @@ class LoopCycleConfig:
     wrist's planar x/y servos and an ObjectCentreSensor): the hand turns about where the
     object is, not about a fixed axis, as an arm over a table would. None (the
     default): as ``place``, on for ``keep`` only. Measured with ``place`` over 30
-    ``keep`` grasps of the twenty objects: benchmarks/README.md ("keep that holds")."""
+    ``keep`` grasps of the twenty objects: docs/closed_loop.md ("What the loop measures")."""
     follow_lead: float = 44.0 / 64.0
     """With ``place`` and ``follow``: follow a rolling object. A ball let go of rolls on
     at 5-65 mm/s (nothing in the simulation brakes a rolling sphere), 10-40 mm by the
     time the fingers close on it, so a hand centred where it was at the latch pushes it
     away with one finger (with the ball stopped at each latch, the golf ball had three
-    fingers at every grasp; benchmarks/README.md). The hand reads the object's centre
+    fingers at every grasp; docs/closed_loop.md). The hand reads the object's centre
     over ``follow_lead_window`` before the latch and, when it moves steadily, its planar
     wrist moves on with that velocity for this long after the latch (s, on the plant's
     step grid; 0: off), at most ``follow_lead_step`` in all, and stops where a finger
     first touches the object (it does not drag what it holds). 44/64 s: until the
     fingers reach a small ball; at 32/64 s a rolling tennis ball passed the hand's axis
-    first (benchmarks/README.md, "keep with every action")."""
+    first (docs/closed_loop.md)."""
     follow_lead_window: float = 8.0 / 64.0
     """The centre is read this long before the latch, half as long before and at it (s,
     a multiple of 2/512, at most the hold and rise before the latch); the object moves
@@ -163,7 +162,7 @@ class LoopCycleConfig:
     """How long the carry takes, from the read (s), at most ``place_lower_time``. The
     whole lowering: carried in 16/64 s the 200 mm wood block, held near its top, swung
     over (tilt 90 deg, 22 of 30 three-finger grasps); in 24/64 s it stays within 9 deg
-    (30 of 30; benchmarks/README.md)."""
+    (30 of 30; docs/closed_loop.md)."""
     avoid_misses: Optional[bool] = None
     """The exploration does not choose again an action whose grasp had fewer than two
     valid fingers (least-missed actions only), nor a grasp the training ring predicts
