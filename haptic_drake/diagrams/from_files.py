@@ -35,6 +35,19 @@ if TYPE_CHECKING:
     from pydrake.geometry import Meshcat
 
 
+def _check_run(exploration: str, threshold: float | None, seed: int, budget: int,
+               pose_source: str | None) -> None:
+    """The checks every identify run makes of its settings, before any work."""
+    validate_strategy(exploration)
+    if threshold is not None:  # the config's own was checked with the config
+        validate_threshold(threshold)
+    validate_seed(seed)
+    if pose_source is not None:
+        validate_pose_source(pose_source)
+    if budget < 1:
+        raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+
+
 def identify_from_files(
     object_name: str, method: str = "PN", exploration: str = "passive",
     likelihood: str = "votes", threshold: float | None = None, seed: int = 0,
@@ -62,12 +75,7 @@ def identify_from_files(
     ycb_id = resolve_object(object_name).ycb_id
     truth_id = truth_of(truth)
     config = load_recognition_config(config_path, method, likelihood, base=recognition)
-    validate_strategy(exploration)
-    if threshold is not None:  # the config's own was checked with the config
-        validate_threshold(threshold)
-    validate_seed(seed)
-    if budget < 1:
-        raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+    _check_run(exploration, threshold, seed, budget, pose_source)
     train_paths = tuple(Path(p) for p in (train or train_paths_for([object_name])))
     train_dbs = [load(p, check=False) for p in train_paths]
     if replay is not None:
@@ -82,8 +90,6 @@ def identify_from_files(
     mismatch = model_mismatch([*zip(map(str, train_paths), train_dbs), (str(replay_path), test_db)])
     if mismatch is not None and note is not None:
         note(f"{mismatch}; replaying the recorded grasps as they are")
-    if pose_source is not None:
-        validate_pose_source(pose_source)
     setup = replay_loop.make_replay(_leave_out(train_dbs, leave_out), test_db, config,
                                     exploration, threshold, pose_source=pose_source)
     setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
@@ -129,15 +135,8 @@ def identify_in_physics_from_files(
     resolve_object(object_name)
     truth_id = truth_of(truth)
     config = load_recognition_config(config_path, method, likelihood, base=recognition)
-    validate_strategy(exploration)
-    if threshold is not None:  # the config's own was checked with the config
-        validate_threshold(threshold)
-    validate_seed(seed)
     validate_between(between)
-    if pose_source is not None:
-        validate_pose_source(pose_source)
-    if budget < 1:
-        raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+    _check_run(exploration, threshold, seed, budget, pose_source)
     if grasp_config_path is not None:
         grasp_config = load_config(GraspConfig, path=grasp_config_path)
     elif grasp_config is not None:
