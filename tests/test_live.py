@@ -192,3 +192,14 @@ def test_a_robot_that_does_not_answer_in_time_is_one_line(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no reply to grasp 1 within 0.2 s" in err
     assert "pass --log FILE to keep a session" in err
+
+
+def test_a_log_cut_short_by_a_crash_resumes_without_its_last_line(tmp_path):
+    from haptic_drake.cli.live import read_log
+
+    log = tmp_path / "s.jsonl"
+    log.write_text('{"command": {"grasp": 1}, "reply": {}}\n{"command": {"gra')
+    assert read_log(log) == [{"command": {"grasp": 1}, "reply": {}}]
+    log.write_text('{"command": {"gra\n{"command": {"grasp": 2}}\n')
+    with pytest.raises(Exception, match="line 1: not JSON"):
+        read_log(log)

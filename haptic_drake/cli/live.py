@@ -71,12 +71,15 @@ def read_log(path: Path) -> list[dict[str, Any]]:
     except FileNotFoundError:
         raise UsageError(f"--log {path}: no such file to resume") from None
     entries = []
-    for n, line in enumerate(text.splitlines(), start=1):
+    lines = text.splitlines()
+    for n, line in enumerate(lines, start=1):
         if not line.strip():
             continue
         try:
             entries.append(json.loads(line))
         except json.JSONDecodeError as err:
+            if n == len(lines) and not text.endswith("\n"):
+                break  # a last line cut short by a crash: that grasp is made again
             raise UsageError(f"--log {path}, line {n}: not JSON ({err.msg})") from None
     return entries
 
