@@ -10,12 +10,14 @@ import pytest
 
 from haptic_drake.config import GraspConfig
 from haptic_drake.diagrams import CLASSIFY_DELAY
-from haptic_drake.sim.cycle import LoopCycleConfig, LoopTiming
+from haptic_drake.sim.cycle import LoopCycleConfig, LoopTiming, loop_for
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = GraspConfig()
 CYCLE, LOOP = CONFIG.cycle, LoopCycleConfig()
 TIMING = LoopTiming(LOOP, CYCLE)
+KEEP_PERIOD = LoopTiming(loop_for(LOOP, "keep"), CYCLE).period
+"""A keep run's cycle: the place and the gentle release (the default of identify --physics)."""
 
 
 def s(x: float) -> str:
@@ -52,8 +54,9 @@ def _expected() -> dict[str, list[str]]:
             f"simulates {s(period - duration)} s ({round(100 * (period / duration - 1))} %) "
             "more than a plain cycle",
         ],
-        "README.md": [f"loop cycle ({s(period)} s simulated"],
-        "haptic_drake/cli/identify.py": [f"({s(period)} s of simulated time"],
+        "README.md": [f"loop cycle ({s(period)} s simulated", f"{s(KEEP_PERIOD)} s with `keep`'s"],
+        "haptic_drake/cli/identify.py": [f"({s(KEEP_PERIOD)} s of simulated time per grasp with "
+                                         f"keep, {s(period)} s with reset or shuffle"],
     }
 
 
