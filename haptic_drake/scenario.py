@@ -26,6 +26,7 @@ from haptic_drake.config_checks import choice
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.recognition.config import RecognitionConfig
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
 from haptic_drake.sim.loop_config import LoopCycleConfig
 from haptic_drake.sim.placement import BETWEEN
 
@@ -47,8 +48,16 @@ class Scenario:
     seed: int = 0
     budget: Optional[int] = None
     """Most grasps per trial (default: the verb's own)."""
+    pose_source: Optional[str] = None
+    """Where active and infogain take the object's yaw from: ``touch`` (the pose belief;
+    a physics station then has no pose sensor) or ``sensor``; unset: ``identify``'s
+    default (``--pose-source``), and for :func:`~haptic_drake.diagrams.make_station`
+    the sensor, with no pose belief."""
+    pose: Optional[PoseBeliefConfig] = None
+    """The pose belief's settings; unset: derived from ``between`` (``shuffle``: the
+    object put down anew before every grasp)."""
     train: List[str] = field(default_factory=list)
-    """Training databases (default: the committed ring and jittered ring)."""
+    """Training databases (default: the committed ring of the approach policy)."""
     replay: Optional[str] = None
     """``identify`` without ``--physics``: the grasps to recognise."""
 
@@ -60,6 +69,10 @@ class Scenario:
             raise ConfigError(f"seed must be >= 0, got {self.seed}")
         if self.budget is not None and self.budget < 1:
             raise ConfigError(f"budget must be >= 1 grasp, got {self.budget}")
+        if self.pose_source not in (None, "touch", "sensor"):
+            raise ConfigError(f"pose_source must be touch or sensor, got {self.pose_source!r}")
+        if self.pose is not None:
+            self.pose.validate()
         if self.object is not None:
             from haptic_drake.catalog import resolve_object
 

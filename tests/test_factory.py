@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -89,3 +90,21 @@ def test_the_readme_screenful_runs_and_names_the_bowl():
     belief = classifier.belief(classifier.GetMyContextFromRoot(simulator.get_context()))
     assert classifier.objects[int(belief.argmax())] == "024_bowl"
     assert classifier.grasps_used(classifier.GetMyContextFromRoot(simulator.get_context())) >= 2
+
+
+@pytest.mark.slow
+def test_with_the_pose_from_touch_the_four_calls_run_what_identify_physics_runs():
+    """``pose_source: touch``: the station has no pose sensor, the pose belief gives the
+    controller the object's yaw, and the beliefs are identify's, grasp for grasp."""
+    scenario = replace(_scenario(exploration="active", pose_source="touch", between="reset"))
+    station = make_station(scenario)
+    assert not station.HasOutputPort("object_yaw")
+    loop = make_recognition_loop(station, train(scenario), scenario)
+    assert loop.pose is not None
+    cli, _ = identify_in_physics_from_files(
+        "foam_brick", exploration="active", train=[RING], seed=2, budget=2, threshold=SURE,
+        between="reset", pose_source="touch")
+    mine = _beliefs(loop, station, 2, scenario.seed)
+    # Equal to the last bits but one (5.5997136922776230e-06 against ...6236e-06 in one
+    # entry): the same grasps, the belief summed in another order somewhere.
+    np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)

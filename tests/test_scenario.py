@@ -132,3 +132,28 @@ def test_reproduce_takes_the_scenarios_recognition_seed_and_budget(tmp_path, cap
     assert (opts.first_seed, opts.budget) == (7, 9)
     assert resolve_config(opts).noise.position_mm == 2.5
     assert f"--scenario {path}" in canonical_command(opts)
+
+
+def test_the_pose_source_and_its_config_are_scenario_fields(tmp_path, capsys):
+    """``pose_source`` and ``pose`` (the pose belief's config) load from a scenario file,
+    the flag overrides the field, and ``--dump`` shows them."""
+    import json
+
+    from haptic_drake.cli import main
+    from haptic_drake.scenario import dump_scenario, load_scenario
+
+    path = tmp_path / "run.yaml"
+    path.write_text("object: mug\nexploration: active\npose_source: touch\n"
+                    "pose: {drift_deg: 2.0, table: {smooth_deg: 3.0}}\nbudget: 3\n")
+    scenario = load_scenario(path)
+    assert scenario.pose_source == "touch" and scenario.pose.drift_deg == 2.0
+    assert scenario.pose.table.smooth_deg == 3.0
+    assert "pose_source: touch" in dump_scenario(scenario)
+    assert main(["identify", "--scenario", str(path), "--json"]) in (0, 1)
+    assert json.loads(capsys.readouterr().out)["pose_source"] == "touch"
+    main(["identify", "--scenario", str(path), "--pose-source", "sensor", "--json"])
+    assert json.loads(capsys.readouterr().out)["pose_source"] == "sensor"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pose_source: camera\n")
+    with pytest.raises(Exception, match="pose_source must be touch or sensor"):
+        load_scenario(bad)

@@ -187,11 +187,13 @@ def effective_scenario(args: argparse.Namespace) -> Any:
         seed=args.seed if args.seed is not None else scenario.seed,
         budget=args.budget if args.budget is not None else scenario.budget,
         train=[str(t) for t in args.train] if args.train else scenario.train,
+        pose_source=args.pose_source or scenario.pose_source,
         replay=str(args.replay) if args.replay is not None else scenario.replay,
     )
     scenario.validate()
     args.object, args.seed, args.budget = scenario.object, scenario.seed, scenario.budget
     args.exploration, args.method = scenario.exploration, recognition.features.method
+    args.pose_source = scenario.pose_source
     args.likelihood = recognition.likelihood.name
     if given:
         args.train = [Path(t) for t in scenario.train] or None
@@ -228,6 +230,7 @@ def run_identify(args: argparse.Namespace) -> int:
         note=stderr_line("note"), recognition=scenario.recognition,
         leave_out=args.leave_out or (),
         pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
+        pose_config=scenario.pose,
     )
     if args.json:
         print(json.dumps({
@@ -384,6 +387,7 @@ def run_identify_physics(args: argparse.Namespace, scenario: Any = None) -> int:
         note=stderr_line("warning"), recognition=scenario.recognition,
         grasp_config=scenario.grasp, loop=scenario.loop, leave_out=args.leave_out or (),
         pose_source=args.pose_source or DEFAULT_POSE_SOURCE, truth=args.truth,
+        pose_config=scenario.pose,
     )
     if args.json:
         print(json.dumps({

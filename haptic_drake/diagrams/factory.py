@@ -30,11 +30,16 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from haptic_drake.diagrams.compose import add_classifier, add_controller
 from haptic_drake.diagrams.physics import _miss_table
+from haptic_drake.diagrams.pose import add_pose_classifier, pose_config_for
+from haptic_drake.diagrams.replay import yaw_classes
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
+from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier
+from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.sim.cycle import loop_for
 from haptic_drake.sim.station import GraspStation, ReplayStation
@@ -51,6 +56,8 @@ class Trained:
     yaws: Any
     miss_table: np.ndarray | None
     train_paths: tuple[Path, ...]
+    pose_table: PoseTable | None = None
+    """The pose belief's table (with ``scenario.pose_source``), else None."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +68,8 @@ class RecognitionLoop:
     classifier: PPFClassifier
     controller: ExplorationController
     diagram: Diagram | None = None
+    pose: PoseBeliefClassifier | None = None
+    """The pose belief beside the classifier (with ``scenario.pose_source``)."""
 
 
 def _object(scenario: Any) -> str:
@@ -80,9 +89,14 @@ def make_station(scenario: Any, builder: DiagramBuilder | None = None,
     scenario.validate()
     name = _object(scenario)
     if scenario.replay is not None:
+        if scenario.pose_source is not None:
+            raise ConfigError("a replay scenario with a pose_source: the pose belief needs the "
+                              "object to stay put between recorded grasps; use identify "
+                              "--pose-source (its replay keeps it still)")
         station = ReplayStation(load(scenario.replay, check=False), name)
     else:
         station = GraspStation(name, scenario.grasp, scenario.loop, meshcat,
+                               yaw_sensor=scenario.pose_source != "touch",
                                between=scenario.between)
     if builder is not None:
         builder.AddNamedSystem("station", station)
@@ -102,7 +116,17 @@ def train(scenario: Any) -> Trained:
     recognizer, predictions, yaws = train_recognition(dbs, scenario.recognition,
                                                       scenario.exploration)
     loop = loop_for(scenario.loop, scenario.between)
-    return Trained(recognizer, predictions, yaws, _miss_table(dbs, recognizer, loop), paths)
+    table = None
+    if scenario.pose_source is not None:
+        from haptic_drake.recognition.pose_classifier import train_pose_table
+
+        table = train_pose_table(recognizer, dbs, 0, _pose_config(scenario))
+    return Trained(recognizer, predictions, yaws, _miss_table(dbs, recognizer, loop), paths,
+                   table)
+
+
+def _pose_config(scenario: Any) -> PoseBeliefConfig:
+    return scenario.pose if scenario.pose is not None else pose_config_for(scenario.between)
 
 
 def make_recognition_loop(station: Any, trained: Trained, scenario: Any,
@@ -116,11 +140,27 @@ def make_recognition_loop(station: Any, trained: Trained, scenario: Any,
         builder.AddNamedSystem("station", station)
     classifier = add_classifier(builder, station, trained.recognizer,
                                 scenario.recognition.threshold)
-    controller = add_controller(builder, station, classifier, scenario.exploration,
-                                trained.predictions, trained.yaws, miss_table=trained.miss_table)
+    touch, table = scenario.pose_source == "touch", trained.pose_table
+    pose_config = _pose_config(scenario)
+    controller = add_controller(
+        builder, station, classifier, scenario.exploration, trained.predictions, trained.yaws,
+        object_yaw="later" if touch else None, miss_table=trained.miss_table,
+        yaw_classes=yaw_classes(table, scenario.pose_source or "sensor", pose_config))
+    pose = None
+    if table is not None:
+        s = station.schedule
+        pose = add_pose_classifier(
+            builder, trained.recognizer, table, classifier, station.GetOutputPort("contacts"),
+            station.GetOutputPort("grasp_count"), controller.GetOutputPort("grasp_yaw"),
+            s.period, s.classify_offset, pose_config,
+            grasp_action=controller.GetOutputPort("grasp_action"))
+        if touch:
+            builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+        if controller.HasInputPort("pose_belief"):
+            builder.Connect(pose.GetOutputPort("pose_belief"), controller.GetInputPort("pose_belief"))
     diagram = None
     if own:
         for port in ("belief", "decision", "confidence"):
             builder.ExportOutput(classifier.GetOutputPort(port), port)
         diagram = builder.Build()
-    return RecognitionLoop(station, classifier, controller, diagram)
+    return RecognitionLoop(station, classifier, controller, diagram, pose)

@@ -21,6 +21,7 @@ from haptic_drake.diagrams.replay import ReplaySetup
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.strategies import validate_strategy
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
 from haptic_drake.recognition.pose_classifier import validate_pose_source
 from haptic_drake.recognition.config import (
     RecognitionConfig,
@@ -55,6 +56,7 @@ def identify_from_files(
     replay: str | Path | None = None, config_path: str | Path | None = None,
     note: Callable[[str], None] | None = None, recognition: RecognitionConfig | None = None,
     leave_out: Sequence[str] = (), pose_source: str | None = None, truth: str | None = None,
+    pose_config: PoseBeliefConfig | None = None,
 ) -> tuple[TrialResult, ReplaySetup]:
     """The ``identify`` verb as a function: one trial on recorded grasps, with every
     input checked before any work (names list their choices). ``replay`` defaults to the
@@ -91,7 +93,8 @@ def identify_from_files(
     if mismatch is not None and note is not None:
         note(f"{mismatch}; replaying the recorded grasps as they are")
     setup = replay_loop.make_replay(_leave_out(train_dbs, leave_out), test_db, config,
-                                    exploration, threshold, pose_source=pose_source)
+                                    exploration, threshold, pose_source=pose_source,
+                                    pose_config=pose_config)
     setup = replace(setup, train_paths=train_paths, replay_path=replay_path,
                     model_mismatch=mismatch, left_out=_ids(leave_out))
     return replace(setup.runner.run(object_name, seed=seed, budget=budget), truth=truth_id), setup
@@ -114,6 +117,7 @@ def identify_in_physics_from_files(
     recognition: RecognitionConfig | None = None, grasp_config: GraspConfig | None = None,
     loop: LoopCycleConfig | None = None, leave_out: Sequence[str] = (),
     pose_source: str | None = None, truth: str | None = None,
+    pose_config: PoseBeliefConfig | None = None,
 ) -> tuple[TrialResult, PhysicsSetup]:
     """``identify --physics`` as a function: every input checked before any work.
 
@@ -160,6 +164,7 @@ def identify_in_physics_from_files(
                                            config, exploration, threshold,
                                            grasp_config=grasp_config, loop=loop,
                                            meshcat=meshcat, pose_source=pose_source,
+                                           pose_config=pose_config,
                                            between=between)
     setup = replace(setup, train_paths=train_paths, model_mismatch=mismatch,
                     left_out=_ids(leave_out))

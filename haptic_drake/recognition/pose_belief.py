@@ -10,9 +10,10 @@ sequence keep their weight (Drost-style voting for pose, over a grasp sequence).
 The belief is a (M, Y) array over the pose table's yaw classes; the object's marginal,
 and per object the yaw estimate (modulo the object's symmetry period) and its spread
 (circular standard deviation), are read off it.
-"""
 
-from __future__ import annotations
+No ``from __future__ import annotations`` here: pydrake's YAML reads
+:class:`PoseBeliefConfig`'s real field types (a scenario's ``pose`` section).
+"""
 
 from dataclasses import dataclass, field
 

@@ -30,7 +30,7 @@ deg, >= 1.03; the foam brick, the cube and the wood block also at 90 deg; the mu
 0.53-0.58 at every shift.)
 """
 
-from __future__ import annotations
+# No ``from __future__ import annotations``: pydrake's YAML reads PoseTableConfig's real field types.
 
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -48,7 +48,7 @@ class PoseTableError(HapticDrakeError):
     """Training data that cannot give a pose table (no relative yaws, a bad grid)."""
 
 
-@dataclass(frozen=True)
+@dataclass
 class PoseTableConfig:
     """How the pose table is binned and smoothed (plain fields, YAML-loadable)."""
 
