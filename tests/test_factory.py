@@ -105,6 +105,7 @@ def test_with_the_pose_from_touch_the_four_calls_run_what_identify_physics_runs(
         "foam_brick", exploration="active", train=[RING], seed=2, budget=2, threshold=SURE,
         between="reset", pose_source="touch")
     mine = _beliefs(loop, station, 2, scenario.seed)
-    # Equal to the last bits but one (5.5997136922776230e-06 against ...6236e-06 in one
-    # entry): the same grasps, the belief summed in another order somewhere.
+    # Equal but for the last bit of one entry (5.599713692277623e-06 against
+    # ...6236e-06): the same systems and grasps; with the pose belief in the loop, this run
+    # stopped at every grasp and the runner's one run differ there (not found why).
     np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)

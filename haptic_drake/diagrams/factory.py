@@ -29,10 +29,9 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from haptic_drake.diagrams.compose import add_classifier, add_controller
-from haptic_drake.diagrams.physics import _miss_table
 from haptic_drake.diagrams.pose import add_pose_classifier, pose_config_for
 from haptic_drake.diagrams.replay import yaw_classes
-from haptic_drake.diagrams.training import train_recognition
+from haptic_drake.diagrams.training import miss_table, train_recognition
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
@@ -121,7 +120,7 @@ def train(scenario: Any) -> Trained:
         from haptic_drake.recognition.pose_classifier import train_pose_table
 
         table = train_pose_table(recognizer, dbs, 0, _pose_config(scenario))
-    return Trained(recognizer, predictions, yaws, _miss_table(dbs, recognizer, loop), paths,
+    return Trained(recognizer, predictions, yaws, miss_table(dbs, recognizer, loop), paths,
                    table)
 
 

@@ -24,9 +24,8 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventSta
 from haptic_drake.catalog import resolve_object
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import FingerContacts
-from haptic_drake.diagrams.training import train_recognition
+from haptic_drake.diagrams.training import miss_table, train_recognition
 from haptic_drake.diagrams.trial import TrialResult
-from haptic_drake.diagrams.compose import add_classifier, add_controller
 from haptic_drake.diagrams.pose import pose_config_for
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
@@ -103,53 +102,35 @@ def build_physics_loop_diagram(
     controller reads the station's contacts and avoids actions that missed and, with a
     ``miss_table`` (:func:`~haptic_drake.exploration.predictions.ring_misses`), grasps
     the training predicts to miss."""
+    from haptic_drake.diagrams.factory import Trained, make_recognition_loop, make_station
+    from haptic_drake.scenario import Scenario
+
     validate_pose_source(pose_source)
     if pose_source == "touch" and pose_table is None:
         raise ConfigError("pose source touch needs a pose table")
-    touch = pose_source == "touch"
     config = config or GraspConfig()
-    loop = loop or LoopCycleConfig()
-    config.validate()
-    loop.validate(config.scene.plant.time_step)
     # An object the training lacks is an unknown object (the reject option can say so).
     if resolve_object(object_name).ycb_id in config.scene.approaches:  # the hand knows the object
         raise ConfigError("scene.approaches (per-object approaches) are for database studies; "
                           "recognition grasps every object by the measured policy: leave it empty")
+    recognition = recognizer.config if threshold is None else replace(
+        recognizer.config, threshold=float(threshold))
+    scenario = Scenario(object=object_name, grasp=config, loop=loop or LoopCycleConfig(),
+                        recognition=recognition, exploration=strategy, between=between,
+                        pose_source=pose_source if pose_table is not None else None,
+                        pose=pose_config)
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", GraspStation(object_name, config, loop, meshcat,
-                                                             yaw_sensor=not touch,
-                                                             between=between))
-    config, loop = station.config, station.loop  # as between made them (keep's levers)
-    classifier = add_classifier(builder, station, recognizer, threshold)
-    from haptic_drake.diagrams.replay import yaw_classes
-
-    controller = add_controller(builder, station, classifier, strategy, predictions, yaws,
-                                object_yaw="later" if touch else None,
-                                yaw_classes=yaw_classes(pose_table, pose_source, pose_config),
-                                avoid_misses=bool(loop.avoid_misses), miss_table=miss_table,
-                                miss_risk=loop.miss_risk)
-    pose = None
-    if pose_table is not None:
-        from haptic_drake.diagrams.pose import add_pose_classifier
-
-        s = station.schedule
-        pose = add_pose_classifier(
-            builder, recognizer, pose_table, classifier, station.GetOutputPort("contacts"),
-            station.GetOutputPort("grasp_count"), controller.GetOutputPort("grasp_yaw"),
-            s.period, s.classify_offset, pose_config,
-            grasp_action=controller.GetOutputPort("grasp_action"))
-        if touch:
-            builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
-        if controller.HasInputPort("pose_belief"):
-            builder.Connect(pose.GetOutputPort("pose_belief"),
-                            controller.GetInputPort("pose_belief"))
+    station = make_station(scenario, builder, meshcat)
+    trained = Trained(recognizer, predictions, yaws, miss_table, (), pose_table)
+    parts = make_recognition_loop(station, trained, scenario, builder)
     for port in ("belief", "decision", "confidence"):
-        builder.ExportOutput(classifier.GetOutputPort(port), port)
+        builder.ExportOutput(parts.classifier.GetOutputPort(port), port)
     builder.ExportOutput(station.GetOutputPort("grasp_count"), "grasp_count")
-    builder.ExportOutput(controller.GetOutputPort("grasp_yaw"), "grasp_yaw")
+    builder.ExportOutput(parts.controller.GetOutputPort("grasp_yaw"), "grasp_yaw")
     return PhysicsLoopDiagram(builder.Build(), station.scene, station.driver, station.cycler,
-                              station.extractor, station.yaw_sensor, classifier, controller,
-                              config, station, pose, pose_source)
+                              station.extractor, station.yaw_sensor, parts.classifier,
+                              parts.controller, station.config, station, parts.pose,
+                              pose_source)
 
 
 def _pose_row(X_WO: Any) -> list[float]:
@@ -297,17 +278,6 @@ class PhysicsLoopRunner:
                            truth, p.pose_source)
 
 
-def _miss_table(train_dbs: Sequence[Any], recognizer: Recognizer,
-                loop: LoopCycleConfig | None) -> np.ndarray | None:
-    """Which trained grasps missed their object (:func:`ring_misses`), for a loop that
-    avoids misses and a training set with a ring of every object; else None."""
-    from haptic_drake.diagrams.training import pose_ring
-    from haptic_drake.exploration.predictions import ring_misses
-
-    ring = pose_ring(train_dbs, recognizer.objects) if loop and loop.avoid_misses else None
-    return None if ring is None else ring_misses(ring, tuple(recognizer.objects))
-
-
 @dataclass(frozen=True)
 class PhysicsSetup:
     """A trained recognizer in a ready physics loop, and what it was made of."""
@@ -353,6 +323,6 @@ def make_physics_loop(
     parts = build_physics_loop_diagram(recognizer, object_name, strategy, predictions,
                                        threshold, yaws, grasp_config, loop, meshcat,
                                        table, pose_source or "sensor", pose_config,
-                                       _miss_table(train_dbs, recognizer, loop), between)
+                                       miss_table(train_dbs, recognizer, loop), between)
     runner = PhysicsLoopRunner(parts, realtime_rate=1.0 if meshcat is not None else 0.0)
     return PhysicsSetup(runner, config, strategy, threshold)

@@ -4,7 +4,7 @@ databases and, from a ring among them, the trained yaws and the pose predictions
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,6 +17,9 @@ from haptic_drake.exploration.strategies import (
 )
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.recognition.recognizer import Recognizer
+
+if TYPE_CHECKING:
+    from haptic_drake.sim.loop_config import LoopCycleConfig
 
 
 def pose_ring(train_dbs: Sequence[Any], objects: Sequence[str] | None = None) -> Any | None:
@@ -69,3 +72,13 @@ def train_recognition(
         if any_ring is not None:
             yaws = ring_poses(any_ring, any_ring.objects)
     return recognizer, predictions, yaws
+
+
+def miss_table(train_dbs: Sequence[Any], recognizer: Recognizer,
+                loop: LoopCycleConfig | None) -> np.ndarray | None:
+    """Which trained grasps missed their object (:func:`ring_misses`), for a loop that
+    avoids misses and a training set with a ring of every object; else None."""
+    from haptic_drake.exploration.predictions import ring_misses
+
+    ring = pose_ring(train_dbs, recognizer.objects) if loop and loop.avoid_misses else None
+    return None if ring is None else ring_misses(ring, tuple(recognizer.objects))
