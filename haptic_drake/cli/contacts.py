@@ -66,6 +66,9 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any) -> int:
     recognizer = Recognizer.train(train_dbs, config, seed=0)
     result = identify_measured(recognizer, grasps[:budget], threshold, args.seed)
     decided = decision_name(result.decision, result.objects)
+    # As a TrialResult scores it: "unknown" is right for an object the training lacks.
+    correct = None if expected is None else decided == (
+        expected if expected in result.objects else "unknown")
     if args.json:
         print(json.dumps({
             "contacts": str(args.contacts), "objects": list(result.objects),
@@ -74,7 +77,7 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any) -> int:
             "beliefs": result.beliefs, "grasp_labels": result.labels,
             "actions": result.actions,
             "decision": decided, "decided": decided is not None, "expected": expected,
-            "correct": None if expected is None else decided == expected,
+            "correct": correct,
             "reject": config.open_set.enabled,
             "unknown_beliefs": [round(u, 6) for u in result.unknown_beliefs],
             "left_out": list(dict.fromkeys(resolve_object(o).ycb_id
@@ -82,14 +85,14 @@ def run_identify_contacts(args: argparse.Namespace, scenario: Any) -> int:
             "train": [str(p) for p in train_paths],
         }, indent=2))
     else:
-        print(_format(result, decided, expected, threshold, config.open_set.enabled))
+        print(_format(result, decided, expected, correct, threshold, config.open_set.enabled))
     if decided == "unknown":
         return 3
     return 0 if decided is not None else 1
 
 
-def _format(result: Any, decided: str | None, expected: str | None, threshold: float,
-            reject: bool) -> str:
+def _format(result: Any, decided: str | None, expected: str | None, correct: bool | None,
+            threshold: float, reject: bool) -> str:
     """The belief after each grasp (with the reject option, a last column P(unknown)),
     then the decision."""
     short = [o.split("_", 1)[-1][:10] for o in result.objects]
@@ -98,11 +101,11 @@ def _format(result: Any, decided: str | None, expected: str | None, threshold: f
     for g, (label, belief) in enumerate(zip(result.labels, result.beliefs), start=1):
         row = f"{g:>5} {label:>16}  " + " ".join(f"{b:10.4f}" for b in belief)
         lines.append(row + (f" {result.unknown_beliefs[g - 1]:10.4f}" if reject else ""))
+    verdict = "" if correct is None else ("; correct" if correct else f"; WRONG, expected {expected}")
     if decided == "unknown":
-        lines.append(f"decision: unknown after {result.grasps} grasps (P(unknown) > {threshold:g})")
+        lines.append(f"decision: unknown after {result.grasps} grasps (P(unknown) > "
+                     f"{threshold:g}{verdict})")
     elif decided is not None:
-        verdict = "" if expected is None else ("; correct" if decided == expected
-                                               else f"; WRONG, expected {expected}")
         lines.append(f"decision: {decided} after {result.grasps} grasps (belief > {threshold:g}{verdict})")
     else:
         lines.append(f"no decision: no belief passed {threshold:g} in {result.grasps} grasps")

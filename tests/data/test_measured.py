@@ -258,6 +258,11 @@ def test_the_reject_option_is_the_runs_and_shows_as_in_a_replay(exported_actions
     assert main([*args, "--scenario", str(scenario)]) == 3
     table = capsys.readouterr().out.splitlines()
     assert table[0].endswith("P(unknown)") and table[-1].startswith("decision: unknown after")
+    # the object expected, left out of the training: "unknown" is the right answer
+    assert main([*args, "--reject", "--json", "--object", "baseball"]) == 3
+    assert json.loads(capsys.readouterr().out)["correct"] is True
+    assert main([*args, "--reject", "--object", "baseball"]) == 3
+    assert capsys.readouterr().out.splitlines()[-1].endswith("; correct)")
 
 
 # --- grasp records on a pipe; what a contact may be (issue 25) ------------------------
