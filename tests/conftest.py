@@ -1,7 +1,7 @@
 """Suite-wide fixtures, and the ``slow`` mark: physics runs, Dask clusters, subprocesses
 and wheel builds.
 
-``pytest -m "not slow"`` is the inner loop (under 30 s; README "Tests"); CI runs
+``pytest -m "not slow"`` is the inner loop (under 30 s; README "Quick start"); CI runs
 everything. The modules whose every test simulates, spawns or builds, and the single
 tests elsewhere that took more than 0.45 s, are listed here (one place to keep up to
 date, so that no test file needs an edit); a test may also carry ``@pytest.mark.slow``.

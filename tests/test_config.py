@@ -19,7 +19,7 @@ from haptic_drake.sim.scene import add_grasp_scene
 
 
 def test_defaults_are_valid_and_what_the_readme_says():
-    """The documented physics (README, "The physics, in Drake terms"), read off the
+    """The documented physics (docs/physics.md, "The physics, in Drake terms"), read off the
     defaults and off an empty file, which keeps every default."""
     GraspConfig().validate()
     for config in (GraspConfig(), load_config(GraspConfig, text="")):

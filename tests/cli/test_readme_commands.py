@@ -1,9 +1,11 @@
-"""Every ``haptic-drake ...`` command that README.md shows runs and exits with 0.
+"""Every ``haptic-drake ...`` command that README.md shows runs and exits with 0, and so
+does every one of the pages the README's command reference moved to (docs/cli.md: the
+verbs' everyday flags; docs/database.md: the committed databases' regeneration).
 
-Commands come from the README's ``bash`` code blocks (including those chained after
+Commands come from these pages' ``bash`` code blocks (including those chained after
 ``&&``, such as the quick start's ``.venv/bin/haptic-drake ...``) and run through the
 installed console script, in a scratch folder that holds a copy of ``data/`` and the
-README's own ``my.yaml``. What is not run as written, and why, is listed here:
+``my.yaml`` the docs show. What is not run as written, and why, is listed here:
 
 - SKIPPED: ``--meshcat`` opens a Meshcat server, which the tests' network policy
   (``DRAKE_ALLOW_NETWORK=package_map``) forbids, and waits for Enter.
@@ -30,6 +32,8 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 README = REPO / "README.md"
+PAGES = (README, REPO / "docs" / "cli.md", REPO / "docs" / "database.md")
+"""The README and the pages its command reference moved to."""
 CONSOLE_SCRIPT = Path(sys.executable).parent / "haptic-drake"
 
 SKIPPED = {"--meshcat": "Meshcat needs network permission and waits for Enter"}
@@ -42,10 +46,11 @@ def _code_blocks(text: str, language: str) -> list[str]:
     return re.findall(rf"^```{language}\n(.*?)^```", text, flags=re.M | re.S)
 
 
-def readme_commands() -> list[list[str]]:
-    """argv (after ``haptic-drake``) of every command in the README's bash blocks."""
-    commands = []
-    for block in _code_blocks(README.read_text(), "bash"):
+def readme_commands(pages: tuple[Path, ...] = PAGES) -> list[list[str]]:
+    """argv (after ``haptic-drake``) of every command in these pages' bash blocks, each
+    once (a command the README and docs/cli.md both show runs once)."""
+    commands: list[list[str]] = []
+    for block in (b for page in pages for b in _code_blocks(page.read_text(), "bash")):
         for line in block.splitlines():
             words = shlex.split(line, comments=True)
             segments: list[list[str]] = [[]]
@@ -57,7 +62,8 @@ def readme_commands() -> list[list[str]]:
             for segment in segments:
                 while segment and re.fullmatch(r"[A-Z_]+=\S*", segment[0]):  # VAR=value cmd
                     segment = segment[1:]
-                if segment and Path(segment[0]).name == "haptic-drake":
+                if (segment and Path(segment[0]).name == "haptic-drake"
+                        and segment[1:] not in commands):
                     commands.append(segment[1:])
     return commands
 
@@ -93,13 +99,23 @@ def test_the_readme_shows_the_commands_this_test_expects():
     assert sum(c.startswith("collect") for c in commands) == 7
     assert any("--meshcat" in c for c in commands)
     assert len(commands) >= 10
+    # Each page holds commands of its own: the README its quick start, everyday commands
+    # and headline run; docs/cli.md the verbs' flags; docs/database.md the regeneration.
+    readme, cli, database = ([" ".join(c) for c in readme_commands((page,))] for page in PAGES)
+    for expected in ("identify --object mug", "grasp --object mug --yaw-deg 30",
+                     "db info data/grasps_paper5_ring120x3.npz",
+                     "reproduce --paper-setting --paper-noise"):
+        assert any(c.startswith(expected) for c in readme), (expected, readme)
+    assert any("--meshcat" in c for c in cli) and any(c.startswith("models") for c in cli)
+    assert sum(c.startswith("collect") for c in database) == 7
 
 
 @pytest.fixture(scope="module")
 def scratch(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("readme")
     shutil.copytree(REPO / "data", folder / "data")
-    (config,) = [b for b in _code_blocks(README.read_text(), "yaml") if b.startswith("# my.yaml")]
+    (config,) = [b for page in PAGES for b in _code_blocks(page.read_text(), "yaml")
+                 if b.startswith("# my.yaml")]
     (folder / "my.yaml").write_text(config)
     return folder
 

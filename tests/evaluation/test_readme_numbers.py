@@ -1,5 +1,7 @@
-"""Every number README.md quotes in its results and open-set paragraphs comes from the
-committed run it names (docs/results/*/summary.json, open_set.json, sweep_match.json):
+"""Every number README.md quotes in its Results, and those of the paragraphs that moved
+from it (docs/evaluation.md's "Summary: the paper setting", docs/recognition.md's "Objects
+never trained on"), comes from the committed run it names (docs/results/*/summary.json,
+open_set.json, sweep_match.json):
 each quoted figure is rebuilt here from its file, so that a rerun that changes a number,
 or a README edit that quotes another, fails until the two agree again.
 
@@ -237,23 +239,73 @@ def _section(text: str, start: str, end: str) -> str:
     return " ".join(text[i:text.index(end, i)].split())
 
 
+DEFAULT_FIRST = (("PN+passive+votes (`identify`'s default)", "PN+passive+votes"),
+                 ("PN+passive+naive_bayes", "PN+passive+naive_bayes"),
+                 ("PN+active+votes", "PN+active+votes"),
+                 ("PN+infogain+naive_bayes", "PN+infogain+naive_bayes"),
+                 ("P+passive+votes", "P+passive+votes"),
+                 ("triangle+passive+votes", "triangle+passive+votes"),
+                 ("PN+height+joints+infogain+naive_bayes", "PN+height+joints+infogain+naive_bayes"))
+DEFAULT_RUNS = ("policy_heldout_default", "heldout_default", "policy_ycb20_heldout_default",
+                "ycb20_heldout_default")
+"""The README's table: default setting, paper setting, for the paper's five and ycb20."""
+
+
+def _avg_median_error(run: str, label: str) -> str:
+    if not any(c["label"] == label for c in _doc(run)["cells"]):
+        return "-"
+    t = _top(run, label)
+    return f"{_r(t['avg'], 2)} ({t['median']:g}), {_pct(t['error_pct'])} %"
+
+
+def _default_first() -> list[str]:
+    return [f"| {name} | " + " | ".join(_avg_median_error(run, label) for run in DEFAULT_RUNS)
+            + " |" for name, label in DEFAULT_FIRST]
+
+
+@pytest.mark.parametrize("run", ["policy_heldout_default", "policy_ycb20_heldout_default"])
+def test_the_readme_default_runs_are_of_the_default_setting(run):
+    """The README's "default setting" columns trained and tested on the databases
+    identify uses by default (the approach policy's)."""
+    from haptic_drake.data.defaults import test_paths_for, train_paths_for
+
+    protocol = _doc(run)["protocol"]
+    objects = ["ycb20"] if "ycb20" in run else []
+    assert [e["name"] for e in protocol["train"]] == [
+        p.name for p in train_paths_for(objects, "policy")]
+    assert protocol["test"]["name"] == test_paths_for(objects, "policy")["heldout"].name
+
+
+@pytest.mark.parametrize("run", DEFAULT_RUNS)
+def test_the_readme_table_runs_are_what_its_caption_says(run):
+    """ "Held-out test (poses never trained on), 100 trials per object, default noise" """
+    protocol = _doc(run)["protocol"]
+    assert protocol["trials_per_object"] == 100
+    assert protocol["test"]["pose_set"].startswith("heldout:")
+    assert "--noise-mm" not in _doc(run)["command"] and "--paper-noise" not in _doc(run)["command"]
+
+
 @cache
 def _readme() -> dict[str, str]:
-    text = (REPO / "README.md").read_text()
-    return {"results": _section(text, "## Results", "**What an interrupted run leaves**"),
-            "open set": _section(text, "**Objects never trained on.**",
-                                 "**The object's yaw from touch.**")}
+    readme = (REPO / "README.md").read_text()
+    evaluation = (REPO / "docs" / "evaluation.md").read_text()
+    recognition = (REPO / "docs" / "recognition.md").read_text()
+    return {"readme results": _section(readme, "## Results", "```bash"),
+            "results": _section(evaluation, "## Summary: the paper setting",
+                                "**What an interrupted run leaves**"),
+            "open set": _section(recognition, "**Objects never trained on.**",
+                                 "Without it, the belief is over the known objects only")}
 
 
 def _expected() -> dict[str, list[str]]:
-    return {"results": _results(), "open set": _open_set()}
+    return {"readme results": _default_first(), "results": _results(), "open set": _open_set()}
 
 
-@pytest.mark.parametrize("part", ["results", "open set"])
+@pytest.mark.parametrize("part", ["readme results", "results", "open set"])
 def test_every_number_the_readme_quotes_is_its_committed_runs(part):
     text = _readme()[part]
     missing = [want for want in _expected()[part] if " ".join(want.split()) not in text]
-    assert not missing, f"README.md's {part} paragraphs should say: {missing}"
+    assert not missing, f"the {part} paragraphs should say: {missing}"
 
 
 def test_the_every_error_sentence_holds():
