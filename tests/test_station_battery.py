@@ -1,0 +1,128 @@
+"""The contract battery over every kind of run a user composes: station kind (physics,
+replay) x ``between`` x strategy, each built by the four calls (``make_station``,
+``train``, ``make_recognition_loop``, ``initialize``) and run by a plain ``AdvanceTo``:
+
+- a cloned Context continues identically,
+- two seeds give two different runs,
+- ``AdvanceTo(N * period)`` gives ``identify``'s N grasps (for ``reset`` and ``shuffle`` in
+  physics not yet: their placement between grasps is the runner's, outside the diagram;
+  a strict xfail that turns red once it holds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from haptic_drake.diagrams import make_recognition_loop, make_station, train
+from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
+from haptic_drake.scenario import Scenario
+from haptic_drake.sim.station import initialize
+
+pytestmark = pytest.mark.slow
+
+RING = Path(__file__).resolve().parents[1] / "data" / "grasps_paper5_ring120x3.npz"
+SURE = 1.0 - 1e-12
+GRASPS = 2
+KINDS = [("physics", between, strategy) for between in ("keep", "reset", "shuffle")
+         for strategy in ("passive", "active")] + [("replay", "keep", s) for s in ("passive", "active")]
+
+
+def _scenario(kind: str, between: str, strategy: str, seed: int = 1) -> Scenario:
+    s = Scenario(object="foam_brick", train=[str(RING)], seed=seed, between=between,
+                 exploration=strategy, replay=str(RING) if kind == "replay" else None)
+    return replace(s, recognition=replace(s.recognition, threshold=SURE))
+
+
+_LOOPS: dict = {}
+
+
+def _loop(kind: str, between: str, strategy: str):
+    key = (kind, between, strategy)
+    if key not in _LOOPS:
+        scenario = _scenario(*key)
+        station = make_station(scenario)
+        _LOOPS[key] = (station, make_recognition_loop(station, train(scenario), scenario))
+    return _LOOPS[key]
+
+
+def _after(simulator: Simulator, station, grasps: int) -> None:
+    s = station.schedule
+    simulator.AdvanceTo((grasps - 1) * s.period + s.classify_offset + 1e-9)
+
+
+def _observed(loop, context) -> tuple:
+    """What a run has done: the belief, the grasps used, the state of every system."""
+    classifier = loop.classifier
+    ctx = classifier.GetMyContextFromRoot(context)
+    state = context.get_discrete_state()
+    return (classifier.belief(ctx).tolist(), classifier.grasps_used(ctx),
+            [state.get_vector(i).CopyToVector().tolist() for i in range(state.num_groups())])
+
+
+def _run(kind, between, strategy, seed, grasps=GRASPS):
+    station, loop = _loop(kind, between, strategy)
+    simulator = Simulator(loop.diagram)
+    initialize(loop.diagram, simulator.get_mutable_context(), seed)
+    _after(simulator, station, grasps)
+    return simulator, loop
+
+
+@pytest.mark.parametrize("kind, between, strategy", KINDS)
+def test_a_cloned_context_continues_identically(kind, between, strategy):
+    simulator, loop = _run(kind, between, strategy, seed=1, grasps=1)
+    station = loop.station
+    clone = Simulator(loop.diagram, simulator.get_context().Clone())
+    _after(simulator, station, GRASPS)
+    _after(clone, station, GRASPS)
+    assert _observed(loop, simulator.get_context()) == _observed(loop, clone.get_context())
+
+
+@pytest.mark.parametrize("kind, between, strategy", KINDS)
+def test_two_seeds_give_two_runs(kind, between, strategy):
+    runs = []
+    for seed in (1, 2):
+        simulator, loop = _run(kind, between, strategy, seed)
+        runs.append(_observed(loop, simulator.get_context()))
+    assert runs[0][1] == runs[1][1] == GRASPS and runs[0] != runs[1]
+
+
+def _identify(kind, between, strategy, seed):
+    if kind == "replay":
+        trial, _ = identify_from_files("foam_brick", exploration=strategy, train=[RING], seed=seed,
+                                       budget=GRASPS, threshold=SURE)
+    else:
+        trial, _ = identify_in_physics_from_files(
+            "foam_brick", exploration=strategy, train=[RING], seed=seed, budget=GRASPS,
+            threshold=SURE, between=between)
+    return trial
+
+
+@pytest.mark.parametrize("kind, between, strategy", [
+    pytest.param(*k, marks=pytest.mark.xfail(
+        strict=True, reason="reset/shuffle place the object between AdvanceTo calls (the runner)"))
+    if k[0] == "physics" and k[1] != "keep" else k for k in KINDS])
+def test_advance_to_n_periods_is_identifys_n_grasps(kind, between, strategy):
+    station, loop = _loop(kind, between, strategy)
+    simulator = Simulator(loop.diagram)
+    context = simulator.get_mutable_context()
+    initialize(loop.diagram, context, 1)
+    beliefs, poses = [], []
+    for k in range(1, GRASPS + 1):
+        if kind == "physics":  # where the object lies as the grasp latches (placed or not)
+            timing = station.cycler.timing
+            simulator.AdvanceTo((k - 1) * timing.period + timing.first_latch + 1e-9)
+            scene = station.scene
+            X_WO = scene.plant.GetFreeBodyPose(scene.plant.GetMyContextFromRoot(context),
+                                               scene.object_body)
+            poses.append(X_WO.translation().tolist())
+        _after(simulator, station, k)
+        beliefs.append(loop.classifier.belief(loop.classifier.GetMyContextFromRoot(context)).tolist())
+    trial = _identify(kind, between, strategy, 1)
+    np.testing.assert_allclose(beliefs, trial.beliefs, rtol=1e-12, atol=1e-18)
+    if poses:
+        np.testing.assert_allclose(poses, [p[:3] for p in trial.object_poses], atol=1e-9)
