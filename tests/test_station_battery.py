@@ -4,9 +4,9 @@ replay) x ``between`` x strategy, each built by the four calls (``make_station``
 
 - a cloned Context continues identically,
 - two seeds give two different runs,
-- ``AdvanceTo(N * period)`` gives ``identify``'s N grasps (for ``reset`` and ``shuffle`` in
-  physics not yet: their placement between grasps is the runner's, outside the diagram;
-  a strict xfail that turns red once it holds).
+- ``AdvanceTo(N * period)`` gives ``identify``'s N grasps, beliefs and object poses (for
+  ``reset`` and ``shuffle`` the station's ObjectPlacer puts the object back inside the
+  diagram, so a plain ``AdvanceTo`` moves it as ``identify --physics`` does).
 """
 
 from __future__ import annotations
@@ -112,10 +112,7 @@ def _identify(kind, between, strategy, seed):
     return trial
 
 
-@pytest.mark.parametrize("kind, between, strategy", [
-    pytest.param(*k, marks=pytest.mark.xfail(
-        strict=True, reason="reset/shuffle place the object between AdvanceTo calls (the runner)"))
-    if k[0] == "physics" and k[1] != "keep" else k for k in KINDS])
+@pytest.mark.parametrize("kind, between, strategy", KINDS)
 def test_advance_to_n_periods_is_identifys_n_grasps(kind, between, strategy):
     station, loop = _loop(kind, between, strategy)
     simulator = Simulator(loop.diagram)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.math import RollPitchYaw
-from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus
 
 from haptic_drake.catalog import resolve_object
@@ -178,7 +178,7 @@ class PhysicsLoopRunner:
             validate_between(between)
             check_between(self.parts.station, between)
         between = self.parts.station.between
-        p, scene, station = self.parts, self.parts.scene, self.parts.station
+        p, scene = self.parts, self.parts.scene
         self._start(seed, between)
         log: dict[str, Any] = {"latch": None, "read": 0, "beliefs": [], "poses": [],
                                "object": [], "walls": [], "clock": time.perf_counter(),
@@ -229,15 +229,8 @@ class PhysicsLoopRunner:
         self.simulator.set_monitor(monitor)
         self.simulator.Initialize()
         period = p.cycler.timing.period
-        try:
-            if between == "keep":
-                self.simulator.AdvanceTo((budget + 1) * period)
-            else:
-                for k in range(1, budget + 1):
-                    status = self.simulator.AdvanceTo(k * period)  # hand lifted, at rest
-                    if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-                        break
-                    station.place_object(self.simulator.get_mutable_context(), between, seed, k)
+        try:  # the station's ObjectPlacer puts the object back (reset, shuffle)
+            self.simulator.AdvanceTo((budget + 1) * period)
         finally:
             self.simulator.clear_monitor()
         ctx = p.classifier.GetMyContextFromRoot(self.simulator.get_context())

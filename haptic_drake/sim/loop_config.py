@@ -23,6 +23,9 @@ PLACE_WATCH_FROM = 2.0 * PLACE_RAMP
 """The load is watched from this long into the lowering (s): while the hand speeds up,
 its own inertia (about 1.5 kg at up to 1.5 v / PLACE_RAMP) swamps a light object's
 weight in the servo's force; at a steady speed the force is the object's weight."""
+PUT_BACK_TIME = 16.0 / 64.0
+"""How long ``reset`` and ``shuffle`` give the world to put the object back (s): the
+ObjectPlacer's servo settles to well under a micrometre in its last 3/8 of it."""
 
 
 def _on_grid(value: float, step: float) -> bool:
@@ -54,6 +57,11 @@ class LoopCycleConfig:
     choose_lead: float = 1.0 / 64.0
     """How long before the latch the controller chooses the next yaw (after the object
     was put back, which happens ``choose_lead`` before that)."""
+    put_back_time: Optional[float] = None
+    """How long the world takes to put the object back before each latch (s): the
+    ObjectPlacer's lift, carry, lower and settle (:mod:`~haptic_drake.sim.placer`), with
+    the hand waiting lifted clear. None (the default): PUT_BACK_TIME for ``reset`` and
+    ``shuffle``, 0 for ``keep`` (:func:`loop_for`)."""
     turn_time: float = 6.0 / 64.0
     descend_time: float = 6.0 / 64.0
     rise_time: float = 6.0 / 64.0
@@ -187,6 +195,8 @@ class LoopCycleConfig:
             times += ("place_lower_time", "place_open_time")
         for name in times:
             _check_time(name, getattr(self, name), time_step)
+        if self.put_back_time:
+            _check_time("put_back_time", self.put_back_time, time_step, zero_ok=True)
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
         if not 0.0 <= self.miss_risk <= 1.0:
@@ -244,4 +254,7 @@ def loop_for(loop: LoopCycleConfig, between: str) -> LoopCycleConfig:
     follow = keep if loop.follow is None else loop.follow
     home = keep and place and follow if loop.place_home is None else loop.place_home
     avoid = keep if loop.avoid_misses is None else loop.avoid_misses
-    return replace(loop, place=place, follow=follow, place_home=home, avoid_misses=avoid)
+    put_back = ((0.0 if keep else PUT_BACK_TIME) if loop.put_back_time is None
+                else loop.put_back_time)
+    return replace(loop, place=place, follow=follow, place_home=home, avoid_misses=avoid,
+                   put_back_time=put_back)

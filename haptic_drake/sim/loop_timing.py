@@ -118,14 +118,20 @@ class LoopTiming:
 
     @property
     def period(self) -> float:
-        """Latch to latch: the rise, then ``2 * choose_lead`` of hold (put back, choose)."""
-        return self.rise_start + self.loop.rise_time + 2.0 * self.loop.choose_lead
+        """Latch to latch: the rise, the put-back, then ``2 * choose_lead`` of hold (choose)."""
+        return self.rise_start + self.loop.rise_time + self.put_back + 2.0 * self.loop.choose_lead
 
     @property
     def first_latch(self) -> float:
-        """The first latch, ``2 * choose_lead`` into the run (loop cycle k latches at
-        ``first_latch + k * period``); the object is put back at ``k * period``."""
-        return 2.0 * self.loop.choose_lead
+        """The first latch, ``put_back + 2 * choose_lead`` into the run (loop cycle k
+        latches at ``first_latch + k * period``); the object is put back from
+        ``k * period`` on, for ``put_back`` s."""
+        return self.put_back + 2.0 * self.loop.choose_lead
+
+    @property
+    def put_back(self) -> float:
+        """The world's time to put the object back (s; 0 for ``keep``)."""
+        return self.loop.put_back_time or 0.0
 
 
 def slow_open_times(motor: np.ndarray, proximal: np.ndarray, clear: float, speed: float,

@@ -63,6 +63,7 @@ from haptic_drake.sim.grasp import ActionPlan
 from haptic_drake.sim.hand import BarrettHandDriver
 from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.placement import grasp_config_for, place_object, placement, validate_between
+from haptic_drake.sim.placer import ObjectPlacer
 from haptic_drake.sim.pose_sensor import (
     ObjectCentreSensor,
     ObjectHeightSensor,
@@ -82,6 +83,9 @@ STATION_SYSTEM_NAMES = (
 )
 """The leaf systems of a touch-only station (the default); ``loop.vision`` adds the
 camera's ``object_height_sensor`` and ``object_top_sensor`` after the yaw sensor."""
+PLACER_SYSTEM_NAMES = ("object_placer",)
+"""What a ``reset`` or ``shuffle`` station adds (after the others): the world's hand that
+puts the object back between grasps (:class:`~haptic_drake.sim.placer.ObjectPlacer`)."""
 KEEP_SYSTEM_NAMES = ("approach_force", "contact_centre")
 """What a ``keep`` station adds (after the others): the approach servo's force, which the
 place feels, and the object's centre as the fingers felt it, which the following wrist
@@ -223,6 +227,17 @@ class GraspStation(Diagram):
         builder.ExportOutput(cycler.GetOutputPort("grasp_action"), "hand.action")
         builder.ExportOutput(cycler.GetOutputPort("read_hand_reading"), "hand.reading")
         _add_keep_levers(builder, scene, cycler, loop, driver, extractor)
+        placer = None
+        if between != "keep":  # the world puts the object back between grasps
+            size = scene.object_info.size
+            placer = builder.AddNamedSystem("object_placer", ObjectPlacer(
+                plant, scene.object_body, between, cycler.timing.period, loop.put_back_time,
+                0.5 * math.sqrt(sum(x * x for x in size))))
+            connect(plant.get_body_poses_output_port(), placer.GetInputPort("body_poses"))
+            connect(plant.get_body_spatial_velocities_output_port(),
+                    placer.GetInputPort("body_spatial_velocities"))
+            connect(placer.GetOutputPort("spatial_force"),
+                    plant.get_applied_spatial_force_input_port())
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, scene.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
@@ -232,6 +247,8 @@ class GraspStation(Diagram):
         self.config, self.loop, self.between = config, loop, between
         self.driver, self.cycler, self.extractor, self.yaw_sensor = driver, cycler, extractor, sensor
         self.hand_state = hand_state
+        self.placer = placer
+        """The ObjectPlacer (``reset``, ``shuffle``); None for ``keep``."""
         self.top_sensor = top
         """The camera's top (``loop.vision``, or an object's own approach); None: touch."""
         self.wrist_sensor = wrist_sensor

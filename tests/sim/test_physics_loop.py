@@ -40,7 +40,7 @@ from haptic_drake.sim.cycle import (
 )
 from haptic_drake.sim.grasp import cycle_setpoints
 from haptic_drake.sim.placement import SHUFFLE_RADIUS, placement
-from haptic_drake.sim.station import KEEP_SYSTEM_NAMES
+from haptic_drake.sim.station import KEEP_SYSTEM_NAMES, PLACER_SYSTEM_NAMES, STATION_SYSTEM_NAMES
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 RING = DATA / "grasps_paper5_ring120x3.npz"  # the policy ring of the paper five
@@ -192,11 +192,13 @@ def test_diagram_names_ports_and_the_same_classes_as_replay():
     names = [s.get_name() for s in parts.diagram.GetSystems()]
     assert names == ["station", "ppf_classifier", "exploration_controller"]
     leaves = [s.get_name() for s in parts.station.GetSystems()] + names[1:]
-    assert leaves == list(PHYSICS_SYSTEM_NAMES)
-    # keep (the default) adds what holds the object: the approach servo's force for the
-    # place, the object's centre for the following wrist.
+    # reset (and shuffle) add the world's hand that puts the object back.
+    assert leaves == [*STATION_SYSTEM_NAMES, *PLACER_SYSTEM_NAMES, *names[1:]]
+    assert list(PHYSICS_SYSTEM_NAMES) == [*STATION_SYSTEM_NAMES, *names[1:]]
+    # keep (the default) adds what holds the object instead: the approach servo's force
+    # for the place, the object's centre for the following wrist.
     keep = [s.get_name() for s in runner(SURE).parts.station.GetSystems()]
-    assert keep == [*leaves[:-2], *KEEP_SYSTEM_NAMES]
+    assert keep == [*STATION_SYSTEM_NAMES, *KEEP_SYSTEM_NAMES]
     outputs = [parts.diagram.get_output_port(i).get_name()
                for i in range(parts.diagram.num_output_ports())]
     assert outputs == list(PHYSICS_OUTPUTS)
