@@ -23,11 +23,12 @@ from pydrake.systems.primitives import LogVectorOutput
 from haptic_drake.catalog import column_names, resolve_object
 from haptic_drake.data import load
 from haptic_drake.data.defaults import PAPER5_RING as RING, default_path
+from haptic_drake.diagrams import ReplayStation
 from haptic_drake.diagrams.compose import add_classifier, add_controller
 from haptic_drake.errors import UsageError
 from haptic_drake.recognition import Recognizer
 from haptic_drake.recognition.config import RecognitionConfig
-from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
+from haptic_drake.sim.station import GraspStation, initialize
 
 
 def main(argv: list[str] | None = None) -> int:

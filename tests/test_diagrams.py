@@ -33,7 +33,9 @@ def test_diagram_names_and_ports(trained):
     ring, recognizer, predictions = trained
     parts = build_replay_diagram(recognizer, ring, "active", predictions)
     names = [s.get_name() for s in parts.diagram.GetSystems()]
-    assert names == list(SYSTEM_NAMES)
+    assert names == ["station", *SYSTEM_NAMES[1:]]  # the ReplayStation, then recognition
+    assert [s.get_name() for s in parts.diagram.GetSubsystemByName("station").GetSystems()] \
+        == list(SYSTEM_NAMES[:1])
     outputs = [parts.diagram.get_output_port(i).get_name()
                for i in range(parts.diagram.num_output_ports())]
     assert outputs == ["belief", "decision", "confidence", "grasps_ignored"]

@@ -17,7 +17,8 @@ CONFIG = GraspConfig()
 CYCLE, LOOP = CONFIG.cycle, LoopCycleConfig()
 PROCEDURES = (CONFIG.probe, CONFIG.weigh, CONFIG.squeeze)
 """The touch-only station's: the guarded descent, the weigh and the squeeze."""
-TIMING = LoopTiming(LOOP, CYCLE, *PROCEDURES)
+TIMING = LoopTiming(loop_for(LOOP, "reset"), CYCLE, *PROCEDURES)
+"""A reset (or shuffle) run's cycle: the ObjectPlacer's put-back before each latch."""
 KEEP_PERIOD = LoopTiming(loop_for(LOOP, "keep"), CYCLE, *PROCEDURES).period
 """A keep run's cycle: the place and the gentle release (the default of identify --physics)."""
 
@@ -50,7 +51,8 @@ def _expected() -> dict[str, list[str]]:
             f"{s(TIMING.first_latch + TIMING.released)} | | **weigh and squeeze**",
             f"| k T + {s(TIMING.first_latch + TIMING.released + CLASSIFY_DELAY)} | PPFClassifier",
             f"| k T + {s(TIMING.first_latch + TIMING.rise_start)} ... (k + 1) T | | **rise**",
-            f"waits there ({in_64ths(2 * LOOP.choose_lead)} s)",
+            f"| k T ... k T + {in_64ths(TIMING.put_back)} | ObjectPlacer",
+            f"waits there ({in_64ths(TIMING.put_back + 2 * LOOP.choose_lead)} s)",
             f"Why {s(period)} s and not the cycle's {s(duration)} s",
             f"{most_closed / CONFIG.scene.hand.finger_speed:.3f} s after the read, where the "
             f"cycle's release and retreat give {s(after_read)} s",

@@ -16,7 +16,8 @@ from haptic_drake.diagrams import make_recognition_loop, make_station, train
 from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
 from haptic_drake.errors import ConfigError
 from haptic_drake.scenario import Scenario
-from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
+from haptic_drake.diagrams import ReplayStation
+from haptic_drake.sim.station import GraspStation, initialize
 
 RING = Path(__file__).resolve().parents[1] / "data" / "grasps_paper5_ring120x3.npz"
 SURE = 1.0 - 1e-12
@@ -98,9 +99,7 @@ def test_the_readme_screenful_runs_and_names_the_bowl():
 def test_with_the_pose_from_touch_the_four_calls_run_what_identify_physics_runs():
     """``pose_source: touch``: the station has no pose sensor, the pose belief gives the
     controller the object's yaw, and the beliefs are identify's, grasp for grasp."""
-    # keep: the diagram places the object itself. reset's putting back is the runner's,
-    # outside the diagram: under a plain AdvanceTo the touch-only loop's second latch found
-    # the brick at (-0.102, -0.101, 0.111) m, not put back (the battery's strict xfail).
+    # keep: the object stays where the grasps leave it (reset and shuffle: the battery).
     scenario = replace(_scenario(exploration="active", pose_source="touch", between="keep"))
     station = make_station(scenario)
     assert not station.HasOutputPort("object_yaw")

@@ -127,8 +127,8 @@ def test_no_new_import_cycle_among_modules():
 
 
 def test_no_new_import_cycle_among_subpackages():
-    """Between subpackages (a top-level module counts as its own): only the known cycle,
-    and sim's replay station reading data's recorded-grasp source."""
+    """Between subpackages (a top-level module counts as its own): only the known cycle
+    (sim no longer imports data: the ReplayStation lives in diagrams)."""
     modules = _module_graph()
 
     def part(name: str) -> str:
@@ -139,5 +139,5 @@ def test_no_new_import_cycle_among_subpackages():
     for name, targets in modules.items():
         graph.setdefault(part(name), set()).update(part(t) for t in targets if part(t) != part(name))
     known = {frozenset({"haptic_drake.approach_config", "haptic_drake.catalog", "haptic_drake.config",
-                        "haptic_drake.object_catalog", "assets"}), frozenset({"data", "sim"})}
+                        "haptic_drake.object_catalog", "assets"})}
     assert set(_cycles(graph)) <= known

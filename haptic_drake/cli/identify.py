@@ -42,7 +42,7 @@ data/YCB20_RING for an object beyond paper5); --replay (the grasps to
 recognise) defaults to the first training database that holds the object. --truth ID
 scores a run of an object the training knows by another id (a scan of the sugar box
 against the procedural one: --truth 004_sugar_box). --physics grasps the object live
-instead (2.765625 s of simulated time per grasp with keep, 2.140625 s with reset or shuffle,
+instead (2.765625 s of simulated time per grasp with keep, 2.390625 s with reset or shuffle,
 and 1-3 s of wall time; progress on
 stderr, one line per grasp, except when --json goes to a pipe). --reject adds the
 hypothesis "unknown" (none of the known objects; docs/recognition.md, "Open set"); an

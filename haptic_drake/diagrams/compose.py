@@ -10,10 +10,14 @@ from typing import Any
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
+from haptic_drake.diagrams.pose import add_pose_classifier, yaw_classes
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import GraspCandidates, PosePredictions
 from haptic_drake.recognition.classifier import PPFClassifier
+from haptic_drake.recognition.pose_belief import PoseBeliefConfig
+from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier
+from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 
 
@@ -88,3 +92,40 @@ def add_controller(builder: DiagramBuilder, station: Any, classifier: PPFClassif
     builder.Connect(controller.GetOutputPort("grasp_action"),
                     classifier.GetInputPort("grasp_action"))
     return controller
+
+
+def add_recognition(
+    builder: DiagramBuilder, station: Any, recognizer: Recognizer, threshold: float | None,
+    strategy: str, predictions: PosePredictions | None, yaws: Any,
+    pose_table: PoseTable | None = None, pose_source: str | None = None,
+    pose_config: PoseBeliefConfig | None = None, miss_table: np.ndarray | None = None,
+) -> tuple[PPFClassifier, ExplorationController, PoseBeliefClassifier | None]:
+    """The whole recognition side on ``station``, as every loop has it (the library's
+    :func:`~haptic_drake.diagrams.factory.make_recognition_loop`, the paper protocol's
+    :func:`~haptic_drake.diagrams.replay.build_replay_diagram`): the classifier, the
+    controller and, with a ``pose_table``, the pose belief beside them, which with
+    ``pose_source="touch"`` gives the controller the object's yaw. The pose belief reads
+    the hand's yaw of each grasp from the station's ``wrist.yaw`` where it has one (a
+    replay snaps the command to a recorded grasp), else the commanded yaw."""
+    classifier = add_classifier(builder, station, recognizer, threshold)
+    touch = pose_source == "touch"
+    controller = add_controller(
+        builder, station, classifier, strategy, predictions, yaws,
+        object_yaw="later" if touch else None, miss_table=miss_table,
+        yaw_classes=yaw_classes(pose_table, pose_source or "sensor", pose_config))
+    pose = None
+    if pose_table is not None:
+        s = station.schedule
+        replayed = station.HasOutputPort("wrist.yaw")
+        pose = add_pose_classifier(
+            builder, recognizer, pose_table, classifier, station.GetOutputPort("contacts"),
+            station.GetOutputPort("grasp_count"),
+            station.GetOutputPort("wrist.yaw") if replayed else controller.GetOutputPort("grasp_yaw"),
+            s.period, s.classify_offset, pose_config,
+            grasp_action=station.GetOutputPort("hand.action") if replayed
+            else controller.GetOutputPort("grasp_action"))
+        if touch:
+            builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
+        if controller.HasInputPort("pose_belief"):
+            builder.Connect(pose.GetOutputPort("pose_belief"), controller.GetInputPort("pose_belief"))
+    return classifier, controller, pose

@@ -12,10 +12,11 @@ the ones ``identify`` runs (manipulation's ``LoadScenario`` -> ``MakeHardwareSta
 Everything ``scenario.between`` implies is derived inside the station
 (:class:`~haptic_drake.sim.station.GraspStation`: keep's levers, the object on its own
 geometry), and the controller takes its miss avoidance from it, so this loop is the one
-``identify --physics`` runs (``tests/test_factory.py``). Not yet inside the diagram:
-``reset`` and ``shuffle``'s placement between grasps, which
-:class:`~haptic_drake.diagrams.physics.PhysicsLoopRunner` makes between ``AdvanceTo``
-calls (the first placement is :func:`~haptic_drake.sim.station.initialize`'s).
+``identify --physics`` runs (``tests/test_factory.py``). ``reset`` and ``shuffle`` put
+the object back inside the diagram too (the station's
+:class:`~haptic_drake.sim.placer.ObjectPlacer`; the first placement is
+:func:`~haptic_drake.sim.station.initialize`'s), so a plain ``AdvanceTo`` runs what
+:class:`~haptic_drake.diagrams.physics.PhysicsLoopRunner` runs.
 """
 
 from __future__ import annotations
@@ -28,9 +29,9 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from haptic_drake.diagrams.compose import add_classifier, add_controller
-from haptic_drake.diagrams.pose import add_pose_classifier, pose_config_for
-from haptic_drake.diagrams.replay import yaw_classes
+from haptic_drake.diagrams.compose import add_recognition
+from haptic_drake.diagrams.pose import pose_config_for
+from haptic_drake.diagrams.replay_station import ReplayStation
 from haptic_drake.diagrams.training import miss_table, train_recognition
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
@@ -41,7 +42,7 @@ from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier
 from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.sim.cycle import loop_for
-from haptic_drake.sim.station import GraspStation, ReplayStation
+from haptic_drake.sim.station import GraspStation
 
 
 @dataclass(frozen=True)
@@ -87,12 +88,9 @@ def make_station(scenario: Any, builder: DiagramBuilder | None = None,
 
     scenario.validate()
     name = _object(scenario)
-    if scenario.replay is not None:
-        if scenario.pose_source is not None:
-            raise ConfigError("a replay scenario with a pose_source: the pose belief needs the "
-                              "object to stay put between recorded grasps; use identify "
-                              "--pose-source (its replay keeps it still)")
-        station = ReplayStation(load(scenario.replay, check=False), name)
+    if scenario.replay is not None:  # with a pose belief the object stays where it lies
+        station = ReplayStation(load(scenario.replay, check=False), name,
+                                still=scenario.pose_source is not None)
     else:
         station = GraspStation(name, scenario.grasp, scenario.loop, meshcat,
                                yaw_sensor=scenario.pose_source != "touch",
@@ -137,26 +135,10 @@ def make_recognition_loop(station: Any, trained: Trained, scenario: Any,
     if own:
         builder = DiagramBuilder()
         builder.AddNamedSystem("station", station)
-    classifier = add_classifier(builder, station, trained.recognizer,
-                                scenario.recognition.threshold)
-    touch, table = scenario.pose_source == "touch", trained.pose_table
-    pose_config = _pose_config(scenario)
-    controller = add_controller(
-        builder, station, classifier, scenario.exploration, trained.predictions, trained.yaws,
-        object_yaw="later" if touch else None, miss_table=trained.miss_table,
-        yaw_classes=yaw_classes(table, scenario.pose_source or "sensor", pose_config))
-    pose = None
-    if table is not None:
-        s = station.schedule
-        pose = add_pose_classifier(
-            builder, trained.recognizer, table, classifier, station.GetOutputPort("contacts"),
-            station.GetOutputPort("grasp_count"), controller.GetOutputPort("grasp_yaw"),
-            s.period, s.classify_offset, pose_config,
-            grasp_action=controller.GetOutputPort("grasp_action"))
-        if touch:
-            builder.Connect(pose.GetOutputPort("object_yaw"), controller.GetInputPort("object_yaw"))
-        if controller.HasInputPort("pose_belief"):
-            builder.Connect(pose.GetOutputPort("pose_belief"), controller.GetInputPort("pose_belief"))
+    classifier, controller, pose = add_recognition(
+        builder, station, trained.recognizer, scenario.recognition.threshold,
+        scenario.exploration, trained.predictions, trained.yaws, trained.pose_table,
+        scenario.pose_source, _pose_config(scenario), trained.miss_table)
     diagram = None
     if own:
         for port in ("belief", "decision", "confidence"):

@@ -36,6 +36,14 @@ def add_pose_classifier(
     return pose
 
 
+def yaw_classes(table: PoseTable | None, source: str,
+                config: PoseBeliefConfig | None = None) -> int:
+    """How many yaw classes the controller's ``pose_belief`` has: the pose table's
+    with the pose from touch scored over the belief, else 0 (no such port)."""
+    expected = (config or PoseBeliefConfig()).expected
+    return table.num_bins if table is not None and source == "touch" and expected else 0
+
+
 def pose_fields(pose: PoseBeliefClassifier | None, context: Context, object_index: int,
                 true_yaw: float | None, source: str | None) -> dict[str, Any]:
     """TrialResult's pose fields after a run: the yaw estimate of ``object_index`` (the

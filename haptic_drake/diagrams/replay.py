@@ -1,8 +1,10 @@
 """The replay loop (the paper's protocol) and its runner.
 
-``build_replay_diagram`` wires RecordedGraspSource -> PPFClassifier -> ExplorationController
--> back to the source (yaw and action; the source's row gives the classifier its action
-and hand reading), with no plant: one grasp per ``GRASP_PERIOD`` of simulated time,
+``build_replay_diagram`` wires a ReplayStation (a RecordedGraspSource behind the
+station's ports) -> PPFClassifier -> ExplorationController -> back to the station (yaw and
+action; the recorded row gives the classifier its hand reading), the same recognition
+side as every loop (``compose.add_recognition``), with no plant: one grasp per
+``GRASP_PERIOD`` of simulated time,
 in three phases (controller chooses at 0, the source grasps at 1/4, the classifier
 updates at 1/2). :class:`ReplayRunner` builds it once and re-runs it from fresh Contexts,
 so 100 trials do not rebuild anything; a Simulator monitor that reads declared state only
@@ -22,6 +24,9 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventSta
 
 from haptic_drake.catalog import resolve_object
 from haptic_drake.data.replay import RecordedGraspSource
+from haptic_drake.diagrams.compose import add_recognition
+from haptic_drake.diagrams.pose import yaw_classes  # noqa: F401 (its old home)
+from haptic_drake.diagrams.replay_station import ReplayStation
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError, HapticDrakeError
@@ -39,6 +44,8 @@ from haptic_drake.seeds import validate_seed
 GRASP_PERIOD = 1.0
 """Simulated seconds per replayed grasp (any positive value; replay has no physics)."""
 SYSTEM_NAMES = ("grasp_source", "ppf_classifier", "exploration_controller")
+"""The replay diagram's leaf systems: the ReplayStation's source (inside ``station``), then
+the recognition side's."""
 
 
 @dataclass(frozen=True)
@@ -60,81 +67,44 @@ def build_replay_diagram(
     yaws: np.ndarray | None = None, pose_table: PoseTable | None = None,
     pose_source: str = "sensor", pose_config: PoseBeliefConfig | None = None,
 ) -> ReplayDiagram:
-    """Source + classifier + controller, wired by port name; exports ``belief``,
-    ``decision`` and ``confidence``. ``yaws`` (rad) are the poses passive draws from
-    (default: the predictions' ring, else a 1-degree ring). The test database may hold
-    objects the training lacks: they are presented as unknown objects (the reject
-    option, ``config.open_set``, can answer "unknown"). With a ``pose_table`` a
-    PoseBeliefClassifier runs beside the classifier (the object then stays where it lies,
-    ``RecordedGraspSource(still=True)``, so that its yaw can be followed by touch) and,
-    with ``pose_source="touch"``, gives the controller its ``object_yaw`` in place of the
-    recorded one."""
+    """The paper protocol's loop: a :class:`ReplayStation` on ``test_db`` and the
+    recognition side every loop has (:func:`~haptic_drake.diagrams.compose.add_recognition`:
+    the classifier, the controller and, with a ``pose_table``, the pose belief), wired by
+    port name; exports ``belief``, ``decision``, ``confidence`` and ``grasps_ignored``.
+    ``yaws`` (rad) are the poses passive draws from (default: the predictions' ring, else
+    a 1-degree ring). The test database may hold objects the training lacks: they are
+    presented as unknown objects (the reject option, ``config.open_set``, can answer
+    "unknown"). With a ``pose_table`` the object stays where it lies (the station's
+    ``still``), so that its yaw can be followed by touch, and with
+    ``pose_source="touch"`` the pose belief gives the controller its ``object_yaw`` in
+    place of the recorded one."""
     validate_pose_source(pose_source)
     if pose_source == "touch" and pose_table is None:
         raise ConfigError("pose source touch needs a pose table")
     if yaws is None:
         yaws = predictions.yaws if predictions is not None else np.radians(np.arange(360.0))
     builder = DiagramBuilder()
-    source = builder.AddNamedSystem(
-        "grasp_source", RecordedGraspSource(test_db, GRASP_PERIOD, GRASP_PERIOD / 4,
-                                            **({"still": True} if pose_table is not None else {}))
-    )
+    station = builder.AddNamedSystem("station", ReplayStation(
+        test_db, period=GRASP_PERIOD, still=pose_table is not None))
+    source = station.source
     wanted = set(np.asarray(getattr(yaws, "actions", ()), dtype=int).tolist())
     if predictions is not None and predictions.actions is not None:
         wanted |= set(np.asarray(predictions.actions, dtype=int).tolist())
-    for k, name in enumerate(test_db.objects if hasattr(source, "actions_of") else ()):
+    for k, name in enumerate(test_db.objects):
         lacking = sorted(wanted - set(source.actions_of(k)))
         if lacking and source.actions_of(k):
             raise HapticDrakeError(
                 f"the test database has no grasps of {name} with action(s) "
                 f"{', '.join(map(str, lacking))}, which the exploration may choose "
                 f"(it has {', '.join(map(str, source.actions_of(k)))})")
-    classifier = builder.AddNamedSystem(
-        "ppf_classifier",
-        PPFClassifier(recognizer, threshold, poll_period=GRASP_PERIOD, poll_offset=GRASP_PERIOD / 2),
-    )
-    controller = builder.AddNamedSystem(
-        "exploration_controller",
-        ExplorationController(strategy, len(recognizer.objects), yaws, predictions,
-                              period=GRASP_PERIOD, offset=0.0,
-                              yaw_classes=yaw_classes(pose_table, pose_source, pose_config)),
-    )
     if recognizer.needs_hand:
         require_fields(test_db, recognizer.config.features.method, "the test database")
-    builder.Connect(controller.GetOutputPort("grasp_yaw"), source.GetInputPort("grasp_yaw"))
-    # A source with the older port contract (yaw in; contacts, count, yaw, row out) still
-    # serves: it then answers action 0 and the classifier sees no hand reading.
-    if source.HasInputPort("grasp_action"):
-        builder.Connect(controller.GetOutputPort("grasp_action"),
-                        source.GetInputPort("grasp_action"))
-    if source.HasOutputPort("action"):
-        builder.Connect(source.GetOutputPort("action"), classifier.GetInputPort("grasp_action"))
-    if source.HasOutputPort("hand_reading"):
-        builder.Connect(source.GetOutputPort("hand_reading"),
-                        classifier.GetInputPort("hand_reading"))
-    builder.Connect(source.GetOutputPort("contacts"), classifier.GetInputPort("contacts"))
-    builder.Connect(source.GetOutputPort("grasp_count"), classifier.GetInputPort("grasp_count"))
-    builder.Connect(classifier.GetOutputPort("belief"), controller.GetInputPort("belief"))
-    pose = None
-    if pose_table is not None:
-        from haptic_drake.diagrams.pose import add_pose_classifier
-
-        pose = add_pose_classifier(
-            builder, recognizer, pose_table, classifier, source.GetOutputPort("contacts"),
-            source.GetOutputPort("grasp_count"), source.GetOutputPort("hand_yaw"),
-            GRASP_PERIOD, GRASP_PERIOD / 2, pose_config,
-            grasp_action=source.GetOutputPort("action") if source.HasOutputPort("action")
-            else None)
-    yaw_port = pose.GetOutputPort("object_yaw") if pose_source == "touch" else \
-        source.GetOutputPort("object_yaw")
-    builder.Connect(yaw_port, controller.GetInputPort("object_yaw"))
-    if controller.HasInputPort("pose_belief"):
-        builder.Connect(pose.GetOutputPort("pose_belief"),
-                        controller.GetInputPort("pose_belief"))
+    classifier, controller, pose = add_recognition(
+        builder, station, recognizer, threshold, strategy, predictions, yaws,
+        pose_table, pose_source if pose_table is not None else None, pose_config)
     for port in ("belief", "decision", "confidence", "grasps_ignored"):
         builder.ExportOutput(classifier.GetOutputPort(port), port)
     return ReplayDiagram(builder.Build(), source, classifier, controller, pose, pose_source)
-
 
 
 class ReplayRunner:
@@ -206,14 +176,6 @@ class ReplayRunner:
         truth = p.source.GetOutputPort("object_yaw").Eval(p.source.GetMyContextFromRoot(root))[0]
         return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
                            float(truth), p.pose_source)
-
-
-def yaw_classes(table: PoseTable | None, source: str,
-                config: PoseBeliefConfig | None = None) -> int:
-    """How many yaw classes the controller's ``pose_belief`` has: the pose table's
-    with the pose from touch scored over the belief, else 0 (no such port)."""
-    expected = (config or PoseBeliefConfig()).expected
-    return table.num_bins if table is not None and source == "touch" and expected else 0
 
 
 def start_yaw(seed: int) -> float:

@@ -21,15 +21,24 @@ from haptic_drake.sim.scene import (
     add_barrett_hand,
     add_grasp_scene,
 )
-from haptic_drake.sim.station import GraspStation, ReplayStation, initialize
+from haptic_drake.sim.station import GraspStation, initialize
 
 __all__ = [
     "BETWEEN", "BarrettHandDriver", "ContactExtractor", "GraspCycler", "GraspDiagram",
     "GraspRunner", "GraspScene", "GraspSequencer", "LoopCycleConfig", "LoopTiming",
     "ModelFileError", "ObjectYawSensor", "add_barrett_hand", "add_grasp_scene",
     "build_grasp_diagram", "place_object", "placement", "reduce_patches", "turn_lift",
-    "validate_yaw", "ObjectHeightSensor", "GraspStation", "ReplayStation", "initialize",
+    "validate_yaw", "ObjectHeightSensor", "GraspStation", "initialize",
 ]
 __all__ += ["HandStateExtractor"]
 from haptic_drake.sim.wrist_ft import WristForceTorqueSensor, WristSensorConfig, vertical_load  # noqa: E402
 __all__ += ["WristForceTorqueSensor", "WristSensorConfig", "vertical_load"]
+
+
+def __getattr__(name: str):
+    """``ReplayStation`` moved to :mod:`haptic_drake.diagrams` (deprecated here)."""
+    if name == "ReplayStation":
+        from haptic_drake.sim import station
+
+        return station._moved(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -9,8 +9,10 @@
 
 ``reset`` and ``shuffle`` also place the object before the first grasp (``shuffle``
 shuffles it); ``keep`` starts it at its nominal pose. Placing is the world acting on
-the object, not a decision of the robot: :class:`~haptic_drake.diagrams.PhysicsLoopRunner`
-does it while the hand is lifted clear (a Drake system cannot set another's state).
+the object, not a decision of the robot: before the first grasp
+:func:`~haptic_drake.sim.station.initialize` sets it in the start state; between grasps
+the station's :class:`~haptic_drake.sim.placer.ObjectPlacer` carries it there with
+forces while the hand waits lifted clear (a Drake system cannot set another's state).
 """
 
 from __future__ import annotations

@@ -31,9 +31,9 @@ sensor unless ``loop.vision`` (a camera). It exports dotted port names:
                                   where the fingers felt it at the last read (a camera's
                                   with ``loop.vision``)
 
-:class:`ReplayStation` answers the same ports from a grasp database
-(:class:`~haptic_drake.data.replay.RecordedGraspSource`), so a user swaps simulated for
-recorded grasps by changing the line that makes the station. Each station says when its
+:class:`~haptic_drake.diagrams.replay_station.ReplayStation` answers the same ports from a
+grasp database, so a user swaps simulated for recorded grasps by changing the line that
+makes the station. Each station says when its
 grasps happen (:class:`GraspSchedule`): when to choose the next yaw and when a new grasp
 can be read, for the recognition systems' periodic events.
 
@@ -306,33 +306,6 @@ def _add_keep_levers(builder: DiagramBuilder, scene: GraspScene, cycler: GraspCy
         builder.ExportOutput(centre.GetOutputPort("object_centre"), "object_centre")
 
 
-class ReplayStation(Diagram):
-    """A grasp database behind a GraspStation's ports (``wrist.yaw_command`` and
-    ``hand.action_command`` in; ``contacts``, ``grasp_count``, ``object_yaw``, ``row`` and
-    ``hand.reading`` out): the recorded grasp of the commanded action (unconnected: 0)
-    nearest each yaw command, one per ``period`` s. The default Context replays
-    ``object_name``."""
-
-    def __init__(self, db: Any, object_name: str | None = None, period: float = 1.0):
-        from haptic_drake.data.replay import RecordedGraspSource
-
-        super().__init__()
-        builder = DiagramBuilder()
-        source = builder.AddNamedSystem(
-            "grasp_source", RecordedGraspSource(db, period, period / 4, object_name))
-        builder.ExportInput(source.GetInputPort("grasp_yaw"), "wrist.yaw_command")
-        builder.ExportInput(source.GetInputPort("grasp_action"), "hand.action_command")
-        for port in ("contacts", "grasp_count", "object_yaw", "row"):
-            builder.ExportOutput(source.GetOutputPort(port), port)
-        builder.ExportOutput(source.GetOutputPort("hand_reading"), "hand.reading")
-        builder.BuildInto(self)
-        self.source = source
-        self.schedule = GraspSchedule(period, 0.0, period / 2)
-
-    def place_object(self, root_context: Context, between: str, seed: int, grasp: int) -> None:
-        """Recorded grasps lie where they were recorded: nothing to place."""
-
-
 def _subsystems(system: Any):
     yield system
     if isinstance(system, Diagram):
@@ -370,3 +343,21 @@ def check_between(station: Any, between: str | None) -> None:
     if between is not None and built is not None and between != built:
         raise ConfigError(f"this station was built for between={built!r}, not {between!r}: "
                           f"build it with GraspStation(..., between={between!r})")
+
+
+def __getattr__(name: str) -> Any:
+    """``ReplayStation`` moved to :mod:`haptic_drake.diagrams.replay_station` (it joins
+    ``sim`` and ``data``); this old name still works, with a DeprecationWarning."""
+    if name == "ReplayStation":
+        return _moved(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _moved(name: str) -> Any:
+    import importlib
+    import warnings
+
+    warnings.warn(f"haptic_drake.sim.station.{name} is deprecated: import it from "
+                  "haptic_drake.diagrams", DeprecationWarning, stacklevel=3)
+    # By name: a deprecated alias is not a dependency of sim on diagrams (the layers).
+    return getattr(importlib.import_module("haptic_drake.diagrams.replay_station"), name)

@@ -112,7 +112,7 @@ def test_the_source_of_an_old_database_reads_unknown_hands_at_action_0():
 
 
 def test_the_replay_station_has_the_hand_ports():
-    from haptic_drake.sim.station import ReplayStation
+    from haptic_drake.diagrams import ReplayStation
 
     station = ReplayStation(action_twins_database(), "cup_a")
     assert station.HasInputPort("hand.action_command")
@@ -160,7 +160,7 @@ def test_a_station_without_an_action_port_refuses_a_ring_of_several_actions():
     from pydrake.systems.framework import DiagramBuilder
 
     from haptic_drake.diagrams.compose import add_classifier, add_controller
-    from haptic_drake.sim.station import ReplayStation
+    from haptic_drake.diagrams import ReplayStation
 
     class OldStation(ReplayStation):
         def HasInputPort(self, name):  # a station before actions existed

@@ -228,7 +228,7 @@ def test_the_closed_loops_first_grasp_is_the_database_grasp_of_its_action():
 def test_the_replay_station_answers_with_a_row_of_the_commanded_action(tmp_path):
     from pydrake.systems.analysis import Simulator
 
-    from haptic_drake.sim.station import ReplayStation
+    from haptic_drake.diagrams import ReplayStation
 
     db = collect(["mug"], "ring:4", tmp_path / "a.npz", grasp_fn=synthetic_grasp,
                  actions=["wide", "narrow", "low"], progress=False)

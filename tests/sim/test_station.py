@@ -18,11 +18,12 @@ from haptic_drake.recognition import Recognizer
 from haptic_drake.recognition.config import RecognitionConfig
 from haptic_drake.sim.grasp import GraspRunner
 from haptic_drake.sim.placement import placement
+from haptic_drake.diagrams import ReplayStation
+from haptic_drake.diagrams.replay_station import REPLAY_OUTPUTS
 from haptic_drake.sim.station import (
     STATION_INPUTS,
     STATION_OUTPUTS,
     GraspStation,
-    ReplayStation,
     initialize,
 )
 
@@ -47,8 +48,25 @@ def test_the_station_exports_dotted_ports_and_the_replay_station_the_same():
     assert inputs == list(STATION_INPUTS) and outputs == list(STATION_OUTPUTS)
     replay_inputs, replay_outputs = _ports(ReplayStation(load(RING, check=False), BRICK))
     assert replay_inputs == inputs
-    shared = {"contacts", "grasp_count", "object_yaw"}
+    assert replay_outputs == list(REPLAY_OUTPUTS)
+    shared = {"contacts", "grasp_count", "object_yaw", "hand.reading", "hand.action"}
     assert shared <= set(replay_outputs) and shared <= set(outputs)
+
+
+def test_the_replay_stations_old_home_still_gives_it_with_a_warning():
+    import haptic_drake.sim
+    import haptic_drake.sim.station
+
+    with pytest.deprecated_call(match="import it from haptic_drake.diagrams"):
+        assert haptic_drake.sim.station.ReplayStation is ReplayStation
+    with pytest.deprecated_call():
+        assert haptic_drake.sim.ReplayStation is ReplayStation
+    with pytest.raises(AttributeError):
+        haptic_drake.sim.station.NoSuchStation  # noqa: B018
+
+
+def test_keep_adds_the_following_wrists_reading():
+    inputs, outputs = _ports(station())
     keep = _ports(station("keep"))
     assert keep == (inputs, [*outputs, "object_centre"])  # the following wrist's reading
 
