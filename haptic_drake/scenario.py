@@ -37,6 +37,10 @@ DEFAULT_LIKELIHOOD = "naive_bayes"
 """The default run (``identify``, and a :class:`Scenario` that does not say): the best
 measured touch-only combination of method, exploration and likelihood on the default
 databases (docs/evaluation.md, "The default setting")."""
+DEFAULT_POSE_SOURCE = "touch"
+"""Where active and infogain take the object's yaw from unless a run says: the pose
+belief from touch, so a physics station holds no pose sensor (docs/recognition.md, "Pose
+from touch", has the measurement)."""
 PAPER_METHOD, PAPER_EXPLORATION, PAPER_LIKELIHOOD = "PN", "passive", "votes"
 """The paper's setting (``identify --paper``, ``reproduce``'s protocol)."""
 
@@ -67,11 +71,12 @@ class Scenario:
     seed: int = 0
     budget: Optional[int] = None
     """Most grasps per trial (default: the verb's own)."""
-    pose_source: Optional[str] = None
-    """Where active and infogain take the object's yaw from: ``touch`` (the pose belief;
-    a physics station then has no pose sensor) or ``sensor``; unset: ``identify``'s
-    default (``--pose-source``), and for :func:`~haptic_drake.diagrams.make_station`
-    the sensor, with no pose belief."""
+    pose_source: Optional[str] = DEFAULT_POSE_SOURCE
+    """Where active and infogain take the object's yaw from: ``touch`` (the default, as
+    ``identify``: the pose belief; a physics station then has no pose sensor, and a
+    replay keeps the object still so the belief can follow it) or ``sensor`` (the pose
+    belief runs beside, the yaw is the ObjectYawSensor's); null: no pose belief, the
+    sensor's yaw (the scenarios before the pose belief)."""
     pose: Optional[PoseBeliefConfig] = None
     """The pose belief's settings; unset: derived from ``between`` (``shuffle``: the
     object put down anew before every grasp)."""

@@ -15,7 +15,7 @@ from pydrake.systems.framework import DiagramBuilder
 from haptic_drake.diagrams import make_recognition_loop, make_station, train
 from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
 from haptic_drake.errors import ConfigError
-from haptic_drake.scenario import Scenario
+from haptic_drake.scenario import DEFAULT_POSE_SOURCE, Scenario
 from haptic_drake.diagrams import ReplayStation
 from haptic_drake.sim.station import GraspStation, initialize
 
@@ -47,9 +47,11 @@ def test_the_four_calls_run_what_identify_physics_runs():
     assert isinstance(station, GraspStation) and station.between == "keep"
     loop = make_recognition_loop(station, train(scenario), scenario)
     mine = _beliefs(loop, station, 3, scenario.seed)
+    assert not station.HasOutputPort("object_yaw")  # the CLI's default: the pose from touch
     cli, _ = identify_in_physics_from_files("foam_brick", train=[RING], seed=2, budget=3,
-                                            threshold=SURE)
-    assert mine == cli.beliefs
+                                            threshold=SURE, pose_source=DEFAULT_POSE_SOURCE)
+    # (to the last bit but for one entry: see the pose-from-touch test below)
+    np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)
 
 
 def test_the_replay_scenario_runs_what_identify_runs():
@@ -57,7 +59,9 @@ def test_the_replay_scenario_runs_what_identify_runs():
     station = make_station(scenario)
     assert isinstance(station, ReplayStation)
     loop = make_recognition_loop(station, train(scenario), scenario)
-    cli, _ = identify_from_files("foam_brick", train=[RING], seed=2, budget=4, threshold=SURE)
+    assert station.still  # the pose belief follows the object where it lies
+    cli, _ = identify_from_files("foam_brick", train=[RING], seed=2, budget=4, threshold=SURE,
+                                 pose_source=DEFAULT_POSE_SOURCE)
     # (the default naive Bayes may pass even SURE before the budget: compare what it ran)
     assert len(cli.beliefs) >= 2
     assert _beliefs(loop, station, len(cli.beliefs), scenario.seed) == cli.beliefs
@@ -70,7 +74,7 @@ def test_into_a_users_own_builder():
     loop = make_recognition_loop(station, train(scenario), scenario, builder)
     assert loop.diagram is None  # the user builds
     names = [s.get_name() for s in builder.Build().GetSystems()]
-    assert names == ["station", "ppf_classifier", "exploration_controller"]
+    assert names == ["station", "ppf_classifier", "exploration_controller", "pose_classifier"]
 
 
 def test_a_scenario_without_an_object_is_one_error():

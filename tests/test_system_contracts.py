@@ -222,6 +222,20 @@ def _contact_centre() -> Case:
                 at_rest=True)
 
 
+def _placer() -> Case:
+    from pydrake.multibody.math import SpatialVelocity
+
+    from haptic_drake.sim.placer import ObjectPlacer
+
+    station, _, poses, moved = _plant_inputs()
+    still = [SpatialVelocity.Zero()] * len(poses)
+    moving = [SpatialVelocity([0.0, 0.0, 0.5], [0.01, 0.0, -0.02])] * len(poses)
+    return Case(functools.partial(ObjectPlacer, station.scene.plant, station.scene.object_body,
+                                  "shuffle", 1.0, 0.25, 0.1),
+                {"body_poses": (poses, moved), "body_spatial_velocities": (still, moving)},
+                run_for=2.125)  # into the second put-back
+
+
 def _replay_source() -> Case:
     from haptic_drake.data.replay import RecordedGraspSource
 
@@ -313,6 +327,7 @@ CASES: dict[str, Callable[[], Case]] = {
     "PPFClassifier": _classifier, "ExplorationController": _controller,
     "SettleDetector": _settle_detector, "PoseBeliefClassifier": _pose_classifier,
     "WristForceTorqueSensor": _wrist_sensor, "ContactCentre": _contact_centre,
+    "ObjectPlacer": _placer,
 }
 
 
@@ -331,6 +346,9 @@ def _plain(value: Any) -> Any:
         return float(value)
     if hasattr(value, "num_hydroelastic_contacts"):  # ContactResults: its sizes
         return [value.num_hydroelastic_contacts(), value.num_point_pair_contacts()]
+    if hasattr(value, "F_Bq_W"):  # ExternallyAppliedSpatialForce: what it pushes, where
+        return [float(value.body_index), np.array(value.p_BoBq_B),
+                np.array(value.F_Bq_W.get_coeffs())]
     if hasattr(value, "GetAsMatrix4"):
         return np.array(value.GetAsMatrix4())
     return copy.deepcopy(value)

@@ -14,7 +14,7 @@ from haptic_drake.errors import UsageError
 from haptic_drake.reporting import stderr_line
 from haptic_drake.exploration.strategies import STRATEGIES
 from haptic_drake.scenario import (
-    DEFAULT_EXPLORATION, DEFAULT_LIKELIHOOD, DEFAULT_METHOD, PAPER_EXPLORATION,
+    DEFAULT_EXPLORATION, DEFAULT_LIKELIHOOD, DEFAULT_METHOD, DEFAULT_POSE_SOURCE, PAPER_EXPLORATION,
     PAPER_LIKELIHOOD, PAPER_METHOD,
 )
 from haptic_drake.recognition.config import FAMILIES, LIKELIHOODS
@@ -23,9 +23,6 @@ from haptic_drake.sim.placement import BETWEEN
 REPLAY_BUDGET, PHYSICS_BUDGET = 500, 30
 EXIT_UNKNOWN = 3
 """Exit status of a run that decided "unknown" (the reject option, ``--reject``)."""
-DEFAULT_POSE_SOURCE = "touch"
-"""Where active and infogain take the object's yaw from unless --pose-source says
-(docs/recognition.md, "Pose from touch", has the measurement)."""
 
 _EPILOG = """\
 examples:

@@ -26,7 +26,7 @@ from haptic_drake.catalog import resolve_object
 from haptic_drake.data.replay import RecordedGraspSource
 from haptic_drake.diagrams.compose import add_recognition
 from haptic_drake.diagrams.pose import yaw_classes  # noqa: F401 (its old home)
-from haptic_drake.diagrams.replay_station import ReplayStation
+from haptic_drake.diagrams.replay_station import ReplayStation, start_yaw  # noqa: F401
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError, HapticDrakeError
@@ -40,6 +40,7 @@ from haptic_drake.recognition.pose_classifier import PoseBeliefClassifier, valid
 from haptic_drake.recognition.pose_tables import PoseTable
 from haptic_drake.recognition.recognizer import Recognizer
 from haptic_drake.seeds import validate_seed
+from haptic_drake.sim.station import initialize
 
 GRASP_PERIOD = 1.0
 """Simulated seconds per replayed grasp (any positive value; replay has no physics)."""
@@ -129,13 +130,10 @@ class ReplayRunner:
         ycb_id = resolve_object(object_name).ycb_id
         root = self.simulator.get_mutable_context()
         root.SetTimeStateAndParametersFrom(self._default)
-        source_ctx = p.source.GetMyMutableContextFromRoot(root)
-        p.source.set_object(source_ctx, ycb_id)
-        p.classifier.set_seed(p.classifier.GetMyMutableContextFromRoot(root), seed)
-        p.controller.set_seed(p.controller.GetMyMutableContextFromRoot(root), seed)
-        if p.pose is not None:  # the object lies at a yaw of the seed's (the hand never knows)
-            p.pose.set_seed(p.pose.GetMyMutableContextFromRoot(root), seed)
-            p.source.set_object_yaw(source_ctx, start_yaw(seed))
+        p.source.set_object(p.source.GetMyMutableContextFromRoot(root), ycb_id)
+        # The one episode start: every seed, and with a pose belief the object at a yaw of
+        # the seed's (the hand never knows), as a user's diagram of the same calls starts.
+        initialize(p.diagram, root, seed)
         db = p.source.database
         log: dict[str, list] = {"beliefs": [], "rows": [], "unknown": []}
 
@@ -176,12 +174,6 @@ class ReplayRunner:
         truth = p.source.GetOutputPort("object_yaw").Eval(p.source.GetMyContextFromRoot(root))[0]
         return pose_fields(p.pose, p.pose.GetMyContextFromRoot(root), int(np.argmax(belief)),
                            float(truth), p.pose_source)
-
-
-def start_yaw(seed: int) -> float:
-    """Where the object lies before a replayed run's first grasp (rad, drawn from the
-    seed): a pose from touch must find it."""
-    return float(np.random.default_rng([int(seed), 19]).uniform(0.0, 2.0 * np.pi))
 
 
 @dataclass(frozen=True)

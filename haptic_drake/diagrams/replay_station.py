@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
 from haptic_drake.data.replay import RecordedGraspSource
@@ -20,6 +21,12 @@ from haptic_drake.sim.station import GraspSchedule
 REPLAY_OUTPUTS = ("contacts", "grasp_count", "object_yaw", "row", "hand.reading",
                   "hand.action", "wrist.yaw")
 """A ReplayStation's outputs, in order."""
+
+
+def start_yaw(seed: int) -> float:
+    """Where the object lies before a replayed run's first grasp (rad, drawn from the
+    seed), when it stays where it lies: a pose from touch must find it."""
+    return float(np.random.default_rng([int(seed), 19]).uniform(0.0, 2.0 * np.pi))
 
 
 class ReplayStation(Diagram):
@@ -56,4 +63,9 @@ class ReplayStation(Diagram):
         self.schedule = GraspSchedule(period, 0.0, period / 2)
 
     def place_object(self, root_context: Context, between: str, seed: int, grasp: int) -> None:
-        """Recorded grasps lie where they were recorded: nothing to place."""
+        """Recorded grasps lie where they were recorded; a ``still`` object lies, before
+        the first grasp, at the seed's :func:`start_yaw` (as the paper protocol's
+        runner puts it), which the hand never knows."""
+        if self.still and grasp == 0:
+            self.source.set_object_yaw(self.source.GetMyMutableContextFromRoot(root_context),
+                                       start_yaw(seed))

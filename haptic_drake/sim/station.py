@@ -334,6 +334,8 @@ def initialize(diagram: Diagram, context: Context, seed: int = 0, between: str |
         if isinstance(system, GraspStation):
             check_between(system, between)
             system.place_object(context, system.between, seed, 0)
+        elif isinstance(system, Diagram) and hasattr(system, "place_object"):  # a replay
+            system.place_object(context, "keep", seed, 0)
 
 
 def check_between(station: Any, between: str | None) -> None:
