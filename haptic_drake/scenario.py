@@ -80,12 +80,21 @@ class Scenario:
     pose: Optional[PoseBeliefConfig] = None
     """The pose belief's settings; unset: derived from ``between`` (``shuffle``: the
     object put down anew before every grasp)."""
+    catalog: Optional[str] = None
+    """A user catalogue file (docs/objects.md) whose objects are known beside the
+    built-in twenty, as ``--catalog`` makes them (process-wide, when the scenario is
+    validated: :func:`load_scenario` does it); unset: the ``--catalog`` or
+    ``HAPTIC_DRAKE_CATALOG`` in effect. A ``--catalog`` flag replaces it."""
     train: List[str] = field(default_factory=list)
     """Training databases (default: the committed ring of the approach policy)."""
     replay: Optional[str] = None
     """``identify`` without ``--physics``: the grasps to recognise."""
 
     def validate(self) -> None:
+        if self.catalog is not None:  # its objects must be known before the object is read
+            from haptic_drake.catalog import use_catalog
+
+            use_catalog(self.catalog)
         self.grasp.validate()
         self.loop.validate(self.grasp.scene.plant.time_step)
         self.recognition.validate()

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from haptic_drake.cli import main
-from haptic_drake.errors import ConfigError
+from haptic_drake.errors import ConfigError, UnknownObjectError
 from haptic_drake.scenario import (
     DEFAULT_EXPLORATION, DEFAULT_LIKELIHOOD, DEFAULT_METHOD, Scenario, dump_scenario, load_scenario,
 )
@@ -166,3 +166,30 @@ def test_the_pose_source_and_its_config_are_scenario_fields(tmp_path, capsys):
     bad.write_text("pose_source: camera\n")
     with pytest.raises(Exception, match="pose_source must be touch or sensor"):
         load_scenario(bad)
+
+
+def test_a_scenarios_catalogue_makes_its_objects_known_and_the_flag_replaces_it(tmp_path):
+    """``catalog:`` in a scenario is ``--catalog``: a user object it lists can be the
+    scenario's object; a ``--catalog`` flag wins over it."""
+    import argparse
+
+    from haptic_drake import catalog
+    from haptic_drake.cli.catalog_option import load_scenario_option
+    from haptic_drake.object_catalog import CatalogObject, ObjectCatalog, write_catalog
+    from tests.support.scan import scan_like_cylinder
+
+    scan_like_cylinder(tmp_path / "can.stl")
+    mine = tmp_path / "mine.yaml"
+    write_catalog(mine, ObjectCatalog(objects=[CatalogObject(
+        id="901_scan_can", alias="scan_can", mesh="can.stl", units="mm", mass=0.3)]))
+    with pytest.raises(UnknownObjectError, match="scan_can"):  # unknown without the catalogue
+        load_scenario(text="object: scan_can\n")
+    scenario = load_scenario(text=f"catalog: {mine}\nobject: scan_can\n")
+    assert catalog.active_catalog() == mine.resolve()
+    assert "catalog:" in dump_scenario(scenario)
+    other = tmp_path / "other.yaml"
+    write_catalog(other, ObjectCatalog(objects=[]))
+    path = tmp_path / "run.yaml"
+    path.write_text(f"catalog: {mine}\n")
+    flagged = load_scenario_option(argparse.Namespace(scenario=path, catalog=other))
+    assert flagged.catalog == str(other) and catalog.active_catalog() == other.resolve()

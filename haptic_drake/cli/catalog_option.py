@@ -40,3 +40,19 @@ def read_catalog_option(args: argparse.Namespace) -> None:
         from haptic_drake.catalog import user_catalog
 
         user_catalog()
+
+
+def load_scenario_option(args: argparse.Namespace) -> Any:
+    """The ``--scenario`` file's Scenario (the defaults without one), with a ``--catalog``
+    flag in place of its ``catalog`` (the flag wins, as every flag over its field)."""
+    from dataclasses import replace
+
+    from haptic_drake.catalog import use_catalog
+    from haptic_drake.scenario import Scenario, load_scenario
+
+    scenario = load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    flag = getattr(args, "catalog", None)
+    if flag is not None:
+        use_catalog(flag)
+        scenario = replace(scenario, catalog=str(flag))
+    return scenario

@@ -206,9 +206,9 @@ def _apply_scenario(args: argparse.Namespace) -> tuple[Any, Any]:
     grasp section, else None (the built-in)."""
     from dataclasses import replace
 
-    from haptic_drake.scenario import Scenario, load_scenario
+    from haptic_drake.cli.catalog_option import load_scenario_option
 
-    scenario = load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    scenario = load_scenario_option(args)
     if args.objects is None:
         args.objects = scenario.objects or DEFAULT_OBJECT_SET
     scenario = replace(scenario, objects=args.objects)

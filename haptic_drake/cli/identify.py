@@ -175,12 +175,12 @@ def effective_scenario(args: argparse.Namespace) -> Any:
     from dataclasses import replace
 
     from haptic_drake.recognition.config import load_recognition_config
-    from haptic_drake.scenario import Scenario, load_scenario
+    from haptic_drake.cli.catalog_option import load_scenario_option
     from haptic_drake.seeds import validate_seed
 
     if args.seed is not None:
         validate_seed(args.seed, "--seed")
-    scenario = load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    scenario = load_scenario_option(args)
     given = args.scenario is not None
     # The defaults: the scenario's (the best measured run), the paper's with --paper,
     # passive for --contacts (the file's grasps, in its order).

@@ -235,9 +235,9 @@ def _truth_pairs(values: list[str] | None) -> tuple[tuple[str, str], ...]:
 
 
 def _scenario(args: argparse.Namespace) -> Any:
-    from haptic_drake.scenario import Scenario, load_scenario
+    from haptic_drake.cli.catalog_option import load_scenario_option
 
-    return load_scenario(args.scenario) if args.scenario is not None else Scenario()
+    return load_scenario_option(args)
 
 
 def effective_scenario(args: argparse.Namespace, opts: Any) -> Any:
