@@ -141,3 +141,13 @@ def test_no_new_import_cycle_among_subpackages():
     known = {frozenset({"haptic_drake.approach_config", "haptic_drake.catalog", "haptic_drake.config",
                         "haptic_drake.object_catalog", "assets"})}
     assert set(_cycles(graph)) <= known
+
+
+MAX_MODULE_LINES = 500
+"""A module over this does several jobs (issue 26): split it by job."""
+
+
+def test_no_module_is_over_500_lines():
+    long = {str(p.relative_to(ROOT)): n for p in sorted((ROOT / "haptic_drake").rglob("*.py"))
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"
