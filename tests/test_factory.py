@@ -117,3 +117,27 @@ def test_with_the_pose_from_touch_the_four_calls_run_what_identify_physics_runs(
     # ...6236e-06): the same systems and grasps; with the pose belief in the loop, this run
     # stopped at every grasp and the runner's one run differ there (not found why).
     np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)
+
+
+def test_the_stop_rule_ends_a_users_run_where_identify_ends():
+    """``StopRule`` is the runners' stop (a decision or the budget) as a monitor for a
+    diagram built by hand: it stops the four calls' run at identify's decision."""
+    from haptic_drake.diagrams import StopRule
+
+    scenario = replace(_scenario(replay=str(RING)), recognition=replace(
+        Scenario().recognition, threshold=0.9))
+    station = make_station(scenario)
+    loop = make_recognition_loop(station, train(scenario), scenario)
+    simulator = Simulator(loop.diagram)
+    initialize(loop.diagram, simulator.get_mutable_context(), scenario.seed)
+    simulator.set_monitor(StopRule(budget=20).monitor(loop.classifier))
+    simulator.AdvanceTo(21 * station.schedule.period)
+    ctx = loop.classifier.GetMyContextFromRoot(simulator.get_context())
+    cli, _ = identify_from_files("foam_brick", train=[RING], seed=2, budget=20, threshold=0.9,
+                                 pose_source=DEFAULT_POSE_SOURCE)
+    assert cli.decision != -1 and cli.grasps < 20  # it decided before the budget
+    assert (loop.classifier.decision(ctx), loop.classifier.grasps_used(ctx)) == \
+        (cli.decision, cli.grasps)
+    assert simulator.get_context().get_time() < 21 * station.schedule.period  # stopped early
+    with pytest.raises(ConfigError, match="budget must be >= 1"):
+        StopRule(budget=0)

@@ -39,6 +39,7 @@ from haptic_drake.diagrams.replay import (
     make_replay,
 )
 from haptic_drake.diagrams.replay_station import ReplayStation
+from haptic_drake.diagrams.stop import StopRule
 from haptic_drake.diagrams.training import pose_ring, train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError, HapticDrakeError

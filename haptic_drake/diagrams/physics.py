@@ -27,6 +27,7 @@ from haptic_drake.contact_types import FingerContacts
 from haptic_drake.diagrams.training import miss_table, train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.diagrams.pose import pose_config_for
+from haptic_drake.diagrams.stop import StopRule
 from haptic_drake.errors import ConfigError
 from haptic_drake.exploration.controller import ExplorationController
 from haptic_drake.exploration.strategies import PosePredictions
@@ -171,8 +172,7 @@ class PhysicsLoopRunner:
         """Grasp until the belief passes the threshold or ``budget`` grasps are spent;
         ``seed`` fixes the exploration, the recognition noise and the shuffles;
         ``progress(grasp, partial result)`` is called after each grasp's update."""
-        if budget < 1:
-            raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        stop = StopRule(budget)
         seed = validate_seed(seed)
         if between is not None:
             validate_between(between)
@@ -222,7 +222,7 @@ class PhysicsLoopRunner:
                 log["unknown"].append(p.classifier.unknown_belief(ctx))
                 if progress is not None:
                     progress(used, partial(used))
-                if p.classifier.decision(ctx) != -1 or used >= budget:
+                if stop.done(p.classifier, ctx):
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
 

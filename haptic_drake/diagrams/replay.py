@@ -27,6 +27,7 @@ from haptic_drake.data.replay import RecordedGraspSource
 from haptic_drake.diagrams.compose import add_recognition
 from haptic_drake.diagrams.pose import yaw_classes  # noqa: F401 (its old home)
 from haptic_drake.diagrams.replay_station import ReplayStation, start_yaw  # noqa: F401
+from haptic_drake.diagrams.stop import StopRule
 from haptic_drake.diagrams.training import train_recognition
 from haptic_drake.diagrams.trial import TrialResult
 from haptic_drake.errors import ConfigError, HapticDrakeError
@@ -123,8 +124,7 @@ class ReplayRunner:
         grasps are spent; ``seed`` fixes the exploration and the recognition noise.
         ``until(classifier, its context)``, asked after each grasp, replaces the stop on
         a decision (the open-set protocol runs on until every margin it sweeps decided)."""
-        if budget < 1:
-            raise ConfigError(f"budget must be >= 1 grasp, got {budget}")
+        stop = StopRule(budget, until)
         seed = validate_seed(seed)
         p = self.parts
         ycb_id = resolve_object(object_name).ycb_id
@@ -145,8 +145,7 @@ class ReplayRunner:
                 row = p.source.GetOutputPort("row").Eval(p.source.GetMyContextFromRoot(root_context))
                 log["rows"].append(int(row[0]))
                 log["unknown"].append(p.classifier.unknown_belief(ctx))
-                done = p.classifier.decision(ctx) != -1 if until is None else until(p.classifier, ctx)
-                if done or used >= budget:
+                if stop.done(p.classifier, ctx):
                     return EventStatus.ReachedTermination(p.classifier, "decided or budget spent")
             return EventStatus.Succeeded()
 
