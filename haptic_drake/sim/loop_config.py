@@ -62,6 +62,12 @@ class LoopCycleConfig:
     ObjectPlacer's lift, carry, lower and settle (:mod:`~haptic_drake.sim.placer`), with
     the hand waiting lifted clear. None (the default): PUT_BACK_TIME for ``reset`` and
     ``shuffle``, 0 for ``keep`` (:func:`loop_for`)."""
+    classify_delay: float = 1.0 / 64.0
+    """A classifier on a GraspStation polls this long after each read (s, on the plant's
+    step grid): the station's ``schedule.classify_offset``."""
+    shuffle_radius: float = 0.005
+    """``shuffle``: the largest planar offset of the object put back from its nominal
+    position (m; uniform in the disc, :func:`~haptic_drake.sim.placement.placement`)."""
     turn_time: float = 6.0 / 64.0
     descend_time: float = 6.0 / 64.0
     rise_time: float = 6.0 / 64.0
@@ -197,6 +203,10 @@ class LoopCycleConfig:
             _check_time(name, getattr(self, name), time_step)
         if self.put_back_time:
             _check_time("put_back_time", self.put_back_time, time_step, zero_ok=True)
+        _check_time("classify_delay", self.classify_delay, time_step)
+        if not 0.0 <= self.shuffle_radius <= 0.1:
+            raise ConfigError(f"loop.shuffle_radius must be in [0, 0.1] m (the hand's reach), "
+                              f"got {self.shuffle_radius:g}")
         if self.clearance < 0:
             raise ConfigError(f"loop.clearance must be >= 0, got {self.clearance:g} m")
         if not 0.0 <= self.miss_risk <= 1.0:

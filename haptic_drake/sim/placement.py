@@ -4,7 +4,7 @@
   drifts, since each grasp lifts it 10-20 mm and drops it again).
 - ``reset``: back to its nominal pose (on the wrist's yaw axis, yaw 0), at rest.
 - ``shuffle``: put down at rest at a random offset, uniform in a disc of
-  ``SHUFFLE_RADIUS`` round the nominal position, and a random yaw in [0, 360) deg, as if
+  ``loop.shuffle_radius`` (5 mm) round the nominal position, and a random yaw in [0, 360) deg, as if
   a person put it back; drawn from ``(run seed, grasp number)``, so a run repeats.
 
 ``reset`` and ``shuffle`` also place the object before the first grasp (``shuffle``
@@ -29,11 +29,13 @@ from pydrake.systems.framework import Context
 from haptic_drake.config import GraspConfig
 from haptic_drake.contact_types import GraspPose
 from haptic_drake.errors import ConfigError
+from haptic_drake.sim.loop_config import LoopCycleConfig
 from haptic_drake.sim.scene import object_pose
 
 BETWEEN = ("keep", "reset", "shuffle")
-SHUFFLE_RADIUS = 0.005
-"""Largest planar offset of a shuffled object from its nominal position (m)."""
+SHUFFLE_RADIUS = LoopCycleConfig.shuffle_radius
+"""Largest planar offset of a shuffled object from its nominal position (m): the default
+of ``loop.shuffle_radius``, which a station uses."""
 
 
 def validate_between(name: str) -> None:

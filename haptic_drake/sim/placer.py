@@ -36,7 +36,7 @@ from pydrake.multibody.tree import Body, BodyIndex
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 from haptic_drake.sim.cycle_state import StateLayout, entries
-from haptic_drake.sim.placement import placement
+from haptic_drake.sim.placement import SHUFFLE_RADIUS, placement
 from haptic_drake.sim.scene import object_pose
 
 PLACER_OMEGA = 200.0
@@ -83,17 +83,17 @@ class ObjectPlacer(LeafSystem):
     ``applied_spatial_force`` input; empty outside a put-back). Events: a periodic
     discrete update every ``period`` s from ``period`` on latches a put-back lasting
     ``duration`` s. ``half_diagonal``: the object's largest half-extent (m), for the
-    lift that turns a fallen object upright.
+    lift that turns a fallen object upright; ``radius``: ``shuffle``'s disc (m).
     """
 
     def __init__(self, plant: MultibodyPlant, body: Body, between: str, period: float,
-                 duration: float, half_diagonal: float):
+                 duration: float, half_diagonal: float, radius: float = SHUFFLE_RADIUS):
         super().__init__()
         if between == "keep":
             raise ValueError("keep leaves the object where the grasp put it: no placer")
         placement(between, 0, 1)  # checks between
         self._between, self._period, self._duration = between, float(period), float(duration)
-        self._half_diagonal = float(half_diagonal)
+        self._half_diagonal, self._radius = float(half_diagonal), float(radius)
         self._index = int(body.index())
         self._body = BodyIndex(self._index)
         inertia = body.default_spatial_inertia()
@@ -119,6 +119,8 @@ class ObjectPlacer(LeafSystem):
                                                      self.time_ticket(), self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, self._period, self._latch)
 
+    radius = property(lambda self: self._radius, doc="``shuffle``'s disc (m).")
+
     def state(self, context: Context) -> PlacerState:
         return PlacerState.from_vector(context.get_discrete_state(self._state).get_value())
 
@@ -131,7 +133,7 @@ class ObjectPlacer(LeafSystem):
         s = self.state(context)
         k = int(round(context.get_time() / self._period))
         X_WO = self._poses_in.Eval(context)[self._index]
-        goal = placement(self._between, int(s.seed), k)
+        goal = placement(self._between, int(s.seed), k, self._radius)
         X_goal = object_pose(goal.object_dx, goal.object_dy, goal.object_yaw_deg)
         R0 = X_WO.rotation()
         turn = (X_goal.rotation().multiply(R0.inverse())).ToAngleAxis()

@@ -74,9 +74,9 @@ from haptic_drake.sim.touch_centre import ContactCentre
 from haptic_drake.sim.wrist_ft import WristForceTorqueSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 
-CLASSIFY_DELAY = 1.0 / 64.0
+CLASSIFY_DELAY = LoopCycleConfig.classify_delay
 """A classifier on a GraspStation updates this long after each read (s; on the plant's
-step grid)."""
+step grid): the default of ``loop.classify_delay``, which a station uses."""
 STATION_SYSTEM_NAMES = (
     "plant", "scene_graph", "hand_driver", "grasp_cycler", "wrist_sensor", "contact_extractor",
     "object_yaw_sensor", "hand_state_extractor",
@@ -232,7 +232,7 @@ class GraspStation(Diagram):
             size = scene.object_info.size
             placer = builder.AddNamedSystem("object_placer", ObjectPlacer(
                 plant, scene.object_body, between, cycler.timing.period, loop.put_back_time,
-                0.5 * math.sqrt(sum(x * x for x in size))))
+                0.5 * math.sqrt(sum(x * x for x in size)), loop.shuffle_radius))
             connect(plant.get_body_poses_output_port(), placer.GetInputPort("body_poses"))
             connect(plant.get_body_spatial_velocities_output_port(),
                     placer.GetInputPort("body_spatial_velocities"))
@@ -254,7 +254,7 @@ class GraspStation(Diagram):
         self.wrist_sensor = wrist_sensor
         t = cycler.timing
         self.schedule = GraspSchedule(t.period, t.first_latch - loop.choose_lead,
-                                      t.first_latch + t.released + CLASSIFY_DELAY)
+                                      t.first_latch + t.released + loop.classify_delay)
 
     @property
     def object_id(self) -> str:
@@ -263,7 +263,7 @@ class GraspStation(Diagram):
     def place_object(self, root_context: Context, between: str, seed: int, grasp: int) -> None:
         """Put the object where ``between`` puts it before grasp number ``grasp`` (the
         world acting, with the hand lifted clear); nothing for ``keep`` after the first."""
-        pose = placement(between, seed, grasp)
+        pose = placement(between, seed, grasp, self.loop.shuffle_radius)
         if pose is not None:
             plant = self.scene.plant
             place_object(plant, plant.GetMyMutableContextFromRoot(root_context),

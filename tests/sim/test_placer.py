@@ -79,3 +79,28 @@ def test_keep_has_no_placer():
     assert station.placer is None
     with pytest.raises(ValueError, match="keep"):
         ObjectPlacer(station.scene.plant, station.scene.object_body, "keep", 1.0, 0.25, 0.1)
+
+
+def test_the_run_constants_are_loop_fields():
+    """``loop.shuffle_radius`` and ``loop.classify_delay`` are the station's, not module
+    globals: a wider disc places the object farther out, a later poll moves the schedule."""
+    from haptic_drake.errors import ConfigError
+    from haptic_drake.sim.loop_config import LoopCycleConfig
+
+    wide = GraspStation(BRICK, between="shuffle", yaw_sensor=False,
+                        loop=LoopCycleConfig(shuffle_radius=0.05, classify_delay=2.0 / 64.0))
+    plain = GraspStation(BRICK, between="shuffle", yaw_sensor=False)
+    for station, radius in ((wide, 0.05), (plain, 0.005)):
+        context = station.CreateDefaultContext()
+        initialize(station, context, seed=3)
+        X = station.scene.plant.GetFreeBodyPose(
+            station.scene.plant.GetMyContextFromRoot(context), station.scene.object_body)
+        drawn = placement("shuffle", 3, 0, radius)
+        np.testing.assert_allclose(X.translation()[:2], [drawn.object_dx, drawn.object_dy])
+    assert math.hypot(drawn.object_dx, drawn.object_dy) > 0.0
+    assert wide.schedule.classify_offset - plain.schedule.classify_offset == 1.0 / 64.0
+    assert wide.placer.radius == 0.05  # and the put-backs draw from the same disc
+    with pytest.raises(ConfigError, match="loop.classify_delay"):
+        LoopCycleConfig(classify_delay=0.001).validate()
+    with pytest.raises(ConfigError, match="loop.shuffle_radius"):
+        LoopCycleConfig(shuffle_radius=-0.01).validate()
