@@ -20,7 +20,7 @@ from pydrake.systems.analysis import Simulator
 
 from haptic_drake.diagrams import make_recognition_loop, make_station, train
 from haptic_drake.diagrams.from_files import identify_from_files, identify_in_physics_from_files
-from haptic_drake.scenario import Scenario
+from haptic_drake.scenario import DEFAULT_POSE_SOURCE, Scenario
 from haptic_drake.sim.station import initialize
 
 pytestmark = pytest.mark.slow
@@ -104,11 +104,11 @@ def test_two_seeds_give_two_runs(kind, between, strategy):
 def _identify(kind, between, strategy, seed):
     if kind == "replay":
         trial, _ = identify_from_files("foam_brick", exploration=strategy, train=[RING], seed=seed,
-                                       budget=GRASPS, threshold=SURE)
+                                       budget=GRASPS, threshold=SURE, pose_source=DEFAULT_POSE_SOURCE)
     else:
         trial, _ = identify_in_physics_from_files(
             "foam_brick", exploration=strategy, train=[RING], seed=seed, budget=GRASPS,
-            threshold=SURE, between=between)
+            threshold=SURE, between=between, pose_source=DEFAULT_POSE_SOURCE)
     return trial
 
 
