@@ -140,9 +140,14 @@ def _noise() -> list[str]:
               pn["avg"] / doc["targets"]["PN+passive+votes"]]
     assert doc["targets"]["P+passive+votes"] == paper.OVERALL[("P", "passive")]["avg"]
     assert doc["targets"]["PN+passive+votes"] == paper.OVERALL[("PN", "passive")]["avg"]
-    assert (f"position_mm: {_g(PAPER_MATCHED_NOISE.position_mm)}.0" in base
-            or f"position_mm: {PAPER_MATCHED_NOISE.position_mm}" in base)
+    noise = {k: float(re.search(rf"{k}: (\S+)", base).group(1)) for k in ("position_mm", "normal_deg")}
+    assert noise == {"position_mm": PAPER_MATCHED_NOISE.position_mm,
+                     "normal_deg": PAPER_MATCHED_NOISE.normal_deg}  # the committed runs' noise
+    default = {k: re.search(rf"{k}: (\S+)", _doc("ring_default")["protocol"]["base_config_yaml"])
+               .group(1) for k in ("position_mm", "normal_deg")}
     return [
+        f"**default** ({_g(float(default['position_mm']))} mm per axis on positions, "
+        f"{_g(float(default['normal_deg']))} deg per tangent axis on normals)",
         f"**paper-matched** ({_g(PAPER_MATCHED_NOISE.position_mm)} mm, "
         f"{_g(PAPER_MATCHED_NOISE.normal_deg)} deg; `--paper-noise`",
         f"(`docs/results/sweep_match/`, {doc['protocol']['trials_per_object']} trials per object",
@@ -527,7 +532,7 @@ def _one_approach() -> list[str]:
         f"needs {_r(t['avg'], 2)} grasps at {_g(t['error_pct'])} % error, the baseball "
         f"{_r(_obj(hap, best, '055_baseball')['avg'], 1)} and the orange "
         f"{_r(_obj(hap, best, '017_orange')['avg'], 1)}",
-        f"(`{'policy_ycb20_heldout_paper_noise'}`, "
+        "(`policy_ycb20_heldout_paper_noise`, "
         f"{_doc('policy_ycb20_heldout_paper_noise')['protocol']['trials_per_object']} trials per object",
         f"the default cell at that noise needs "
         f"{_r(_top('policy_ycb20_heldout_haptic_paper_noise', best)['avg'], 2)} grasps",
