@@ -7,8 +7,8 @@ import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from haptic_drake.diagrams import replay as diagrams
-from haptic_drake.contact_types import FingerContacts
+from haptic_drake.diagrams import replay_station
+from haptic_drake.contact_types import FingerContacts, HandReading
 from haptic_drake.data.replay import RecordedGraspSource
 from haptic_drake.diagrams import ReplayRunner, build_replay_diagram
 from haptic_drake.errors import HapticDrakeError, UsageError
@@ -86,10 +86,11 @@ class ScriptedSource(LeafSystem):
 
     SCRIPT = (40, 45, 38, 61)
 
-    def __init__(self, db, period, offset):
+    def __init__(self, db, period, offset, object_name=None, still=False):
         super().__init__()
         self.database = db
         self.DeclareVectorInputPort("grasp_yaw", 1)
+        self.DeclareVectorInputPort("grasp_action", 1)
         count = self.DeclareDiscreteState(1)
 
         def row(context):
@@ -106,17 +107,24 @@ class ScriptedSource(LeafSystem):
         self.DeclareStateOutputPort("grasp_count", count)
         self.DeclareVectorOutputPort("object_yaw", 1, lambda c, out: out.SetAtIndex(0, 0.0))
         self.DeclareVectorOutputPort("row", 1, lambda c, out: out.SetAtIndex(0, row(c)))
+        self.DeclareAbstractOutputPort("hand_reading", lambda: AbstractValue.Make(HandReading()),
+                                       lambda c, out: out.set_value(HandReading()))
+        for name in ("action", "hand_yaw"):
+            self.DeclareVectorOutputPort(name, 1, lambda c, out: out.SetAtIndex(0, 0.0))
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, lambda c, s: s.set_value(
             count, c.get_discrete_state(count).get_value() + 1.0))
 
     def set_object(self, context, name):
         pass
 
+    def actions_of(self, k):
+        return (0,)
+
 
 def test_the_runner_logs_the_rows_of_the_sources_row_port(monkeypatch):
     # Any source with the ports' contract will do: the runner reads the `row` port, not
     # where RecordedGraspSource happens to keep its row.
-    monkeypatch.setattr(diagrams, "RecordedGraspSource", ScriptedSource)
+    monkeypatch.setattr(replay_station, "RecordedGraspSource", ScriptedSource)
     db = catalogue_ring()
     result = replay_runner(db).run("mug", seed=0, budget=4)
     assert result.rows == list(ScriptedSource.SCRIPT)
