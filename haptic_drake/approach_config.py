@@ -10,20 +10,20 @@ No ``from __future__ import annotations`` here: pydrake's YAML reads real field 
 from dataclasses import dataclass
 from typing import Dict, List
 
-from haptic_drake.assets import barrett
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake import hand_geometry
+from haptic_drake.object_info import ObjectInfo
 from haptic_drake.config_checks import choice
 from haptic_drake.errors import ConfigError
 
 APPROACH_DIRECTIONS = ("top", "side")
 
 # Hand geometry behind the approach rules (metres), from the model generator.
-PALM_RADIUS: float = barrett.PALM_GEOMETRY[0].radius
+PALM_RADIUS: float = hand_geometry.PALM_GEOMETRY[0].radius
 """Radius of the palm's cylindrical lower body about the palm axis (44.5 mm)."""
-_FINGERTIP = barrett.DISTAL_GEOMETRY[-1]
+_FINGERTIP = hand_geometry.DISTAL_GEOMETRY[-1]
 FINGER_REACH: float = (
-    barrett.PROXIMAL_TO_DISTAL[0] + _FINGERTIP.center[0] + _FINGERTIP.radius
-    - (barrett.PALM_SURFACE_HEIGHT - barrett.F3_PROXIMAL_ORIGIN[2])
+    hand_geometry.PROXIMAL_TO_DISTAL[0] + _FINGERTIP.center[0] + _FINGERTIP.radius
+    - (hand_geometry.PALM_SURFACE_HEIGHT - hand_geometry.F3_PROXIMAL_ORIGIN[2])
 )
 """How far a straightened finger reaches in front of the palm surface (124.5 mm): the
 proximal link (69.9 mm) plus the distal link to its fingertip (58.2 mm), from proximal
@@ -134,17 +134,6 @@ def _default_approaches() -> Dict[str, ApproachConfig]:
         "065-a_cups": ApproachConfig(height=0.125),
         "065-j_cups": ApproachConfig(height=0.125),
     }
-
-
-def per_object_approaches() -> Dict[str, ApproachConfig]:
-    """The per-object approaches (tuned by object identity): the built-in objects', and
-    the active user catalogue's objects' (each entry's own, or derived from its size:
-    haptic_drake.object_catalog). Only for database studies (``collect --approach
-    per-object``): the default is the measured policy (:class:`ApproachPolicy`), which
-    does not know the object."""
-    from haptic_drake.object_catalog import user_approaches
-
-    return _default_approaches() | user_approaches()
 
 
 @dataclass

@@ -70,63 +70,12 @@ the support (bottom centre), +z up; the mug's handle points along +x.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from haptic_drake.errors import UnknownObjectError
+from haptic_drake.object_info import BUILTIN_CATALOG, ObjectInfo, UserCatalog  # noqa: F401
 
-
-@dataclass(frozen=True)
-class ObjectInfo:
-    """Physical facts of one catalogued object (SI units)."""
-
-    ycb_id: str
-    alias: str
-    mass: float
-    """Mass in kg."""
-    size: tuple[float, float, float]
-    """Axis-aligned bounding box (x, y, z) of the model in its frame O, metres (the
-    generated model spans exactly this box)."""
-    model_file: str | None = None
-    """A user catalogue's object (:mod:`haptic_drake.object_catalog`): the absolute path
-    of its SDFormat/URDF model (generated into the catalogue's cache folder, or the
-    user's own model taken as it is). None: a built-in object, in the package."""
-    body_name: str | None = None
-    """The model's body that is the object (None: the body named by ``ycb_id``)."""
-    base_radius: float | None = None
-    """A generated model's: the radius of the largest circle about the origin inside the
-    convex hull of its lowest points (within 1 mm of z = 0), i.e. where it can stand; the
-    scene's feet go no further out (no feet if it is too small: a cone on its tip). None:
-    a flat bottom as wide as the footprint (the built-in objects)."""
-
-    @property
-    def model_url(self) -> str:
-        """Drake URL of the object's model: ``package://`` for a built-in object,
-        ``file://`` for a user catalogue's."""
-        if self.model_file is not None:
-            return Path(self.model_file).as_uri()
-        return f"package://haptic_drake/ycb/{self.ycb_id}/{self.ycb_id}.sdf"
-
-    @property
-    def body(self) -> str:
-        """Name of the object's body in its model."""
-        return self.body_name or self.ycb_id
-
-    @property
-    def builtin(self) -> bool:
-        return self.model_file is None
-
-    @property
-    def height(self) -> float:
-        return self.size[2]
-
-
-BUILTIN_CATALOG = "objects.yaml"
-"""The package's own catalogue file, in the models folder (``models/objects.yaml`` in a
-source checkout): the twenty built-in objects as entries of the user catalogue format
-(:mod:`haptic_drake.object_catalog`), each a model taken as it is, and the sets
-``paper5`` and ``ycb20``."""
 
 _builtin: dict[str, Any] = {}
 
@@ -180,18 +129,6 @@ CATALOG_ENV = "HAPTIC_DRAKE_CATALOG"
 processes inherit it, so they know the same objects."""
 
 
-@dataclass(frozen=True)
-class UserCatalog:
-    """What a user catalogue file adds (:func:`haptic_drake.object_catalog.catalog_objects`)."""
-
-    path: Path
-    objects: tuple[ObjectInfo, ...]
-    sets: dict[str, tuple[str, ...]]
-    approaches: dict[str, Any]
-    """YCB id -> its :class:`~haptic_drake.config.ApproachConfig` (the entry's own, or
-    one derived from its size)."""
-
-
 _user_cache: dict[str, UserCatalog] = {}
 _loading: set[str] = set()
 
@@ -226,7 +163,7 @@ def user_catalog() -> UserCatalog | None:
     if key not in _user_cache:
         if key in _loading:  # a lookup made while the file is read: the built-in only
             return None
-        from haptic_drake.object_catalog import catalog_objects  # pydrake, trimesh: lazy
+        from haptic_drake.assets.user_catalog import catalog_objects  # pydrake, trimesh: lazy
 
         _loading.add(key)
         try:
@@ -356,3 +293,26 @@ def resolve_objects(names: str | list[str] | tuple[str, ...] | None) -> list[Obj
         found = object_set(key) if key in sets or key == "all" else [resolve_object(item)]
         out.extend(o for o in found if o not in out)
     return out
+
+
+def user_model_hashes() -> dict[str, str]:
+    """SHA-256 of the active user catalogue's model files, keyed ``ycb/<id>/<file>`` like
+    the built-in objects' (so a database holds, and checks, exactly its objects')."""
+    import hashlib
+
+    from haptic_drake.object_catalog import object_model_files
+
+    out = {}
+    for info in user_objects():
+        files = object_model_files(info)
+        root = files[0].parent if files else None
+        for f in files:
+            name = Path(os.path.relpath(f, root)).as_posix()
+            out[f"ycb/{info.ycb_id}/{name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
+    return out
+
+
+def user_approaches() -> dict[str, Any]:
+    """The active user catalogue's approaches (each entry's, or derived from its size)."""
+    user = user_catalog()
+    return dict(user.approaches) if user is not None else {}

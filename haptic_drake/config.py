@@ -28,10 +28,9 @@ from haptic_drake.approach_config import (  # noqa: F401 (names of this module b
     GraspAction,
     _default_approaches,
     default_actions,
-    per_object_approaches,
 )
-from haptic_drake.assets import barrett
-from haptic_drake.catalog import ObjectInfo, resolve_object
+from haptic_drake import hand_geometry
+from haptic_drake.catalog import ObjectInfo, resolve_object, user_approaches
 from haptic_drake.config_checks import check_fields, infinite_ok, register_choices
 from haptic_drake.config_io import dump_config, load_config  # noqa: F401 (the config's loader)
 from haptic_drake.errors import ConfigError, UnknownObjectError
@@ -250,7 +249,7 @@ class GraspCycleConfig:
     retreat_time: float = 0.125
     grip_closed_deg: float = 140.0
     """Motor target when closing, in proximal-joint degrees: (0, 140], 140 = fully closed
-    (the proximal joint's limit, ``barrett.PROXIMAL_LIMIT``)."""
+    (the proximal joint's limit, ``hand_geometry.PROXIMAL_LIMIT``)."""
     settle: SettleConfig | None = None
     """None (default): read at ``read_time``. A :class:`SettleConfig`: read as soon as the
     grasp has settled, ``read_time`` at the latest (the database records when). Not for
@@ -275,7 +274,7 @@ class GraspCycleConfig:
         for name in ("close_start", "hold_time"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"cycle.{name} must be >= 0 s, got {getattr(self, name):g}")
-        closed = math.degrees(barrett.PROXIMAL_LIMIT)  # the motor's range, proximal units
+        closed = math.degrees(hand_geometry.PROXIMAL_LIMIT)  # the motor's range, proximal units
         if not 0.0 < self.grip_closed_deg <= closed:
             raise ConfigError(f"cycle.grip_closed_deg must be in (0, {closed:g}] (0 open, "
                               f"{closed:g} the proximal joint's limit), got "
@@ -364,6 +363,15 @@ class SceneConfig:
         if name not in names:
             raise ConfigError(f"unknown action {name!r}; the actions are {', '.join(names)}")
         return names.index(name)
+
+
+def per_object_approaches() -> Dict[str, ApproachConfig]:
+    """The per-object approaches (tuned by object identity): the built-in objects', and
+    the active user catalogue's objects' (each entry's own, or derived from its size:
+    haptic_drake.catalog.user_approaches). Only for database studies (``collect --approach
+    per-object``): the default is the measured policy (:class:`ApproachPolicy`), which
+    does not know the object."""
+    return _default_approaches() | user_approaches()
 
 
 def approach_object(key: str) -> ObjectInfo:

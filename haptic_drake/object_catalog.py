@@ -14,20 +14,21 @@ Every problem with a file or an entry is a :class:`CatalogError` (one line namin
 catalogue file, the object and the field, or the mesh file).
 """
 
+import functools
 import hashlib
 import math
 import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import List, Optional
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from haptic_drake.catalog import BUILTIN_CATALOG, ObjectInfo, UserCatalog
-from haptic_drake.config import ApproachConfig
-from haptic_drake.errors import ConfigError, HapticDrakeError
+from haptic_drake.approach_config import ApproachConfig
+from haptic_drake.object_info import BUILTIN_CATALOG, ObjectInfo
+from haptic_drake.errors import HapticDrakeError
 from haptic_drake.fileio import atomic_write_text
 
 CACHE_ENV = "HAPTIC_DRAKE_CACHE"
@@ -150,6 +151,7 @@ BUILTIN_FIELDS = ("id", "alias", "mass", "size", "model")
 the generator's (haptic_drake/assets/ycb), which builds it to exactly this size and mass."""
 
 
+@functools.cache
 def read_builtin_catalog() -> "tuple[tuple[ObjectInfo, ...], dict[str, tuple[str, ...]]]":
     """The package's own catalogue (``models/objects.yaml``): the built-in objects, each
     a model taken as it is at ``ycb/<id>/<id>.sdf`` (found by its ``package://haptic_drake``
@@ -287,10 +289,10 @@ def check_catalog(catalog: ObjectCatalog, path: Path) -> None:
     """Every entry (:func:`check_entry`), ids and aliases unique and not the built-in
     ones (nor a built-in id number or set name, which would shadow them), and every
     set's names known."""
-    from haptic_drake.catalog import builtin_objects, builtin_sets
+    builtin, sets = read_builtin_catalog()
 
-    taken = {n.lower(): "a built-in object" for o in builtin_objects() for n in (o.ycb_id, o.alias)}
-    numbers = {int(o.ycb_id[:3]) for o in builtin_objects() if o.ycb_id[:3].isdigit()}
+    taken = {n.lower(): "a built-in object" for o in builtin for n in (o.ycb_id, o.alias)}
+    numbers = {int(o.ycb_id[:3]) for o in builtin if o.ycb_id[:3].isdigit()}
     for obj in catalog.objects:
         check_entry(obj, path)
         for name in dict.fromkeys([obj.id, obj.alias or obj.id]):
@@ -298,7 +300,7 @@ def check_catalog(catalog: ObjectCatalog, path: Path) -> None:
                 raise CatalogError(
                     f"catalogue file {path}: object {obj.id}: the name {name!r} is a built-in "
                     "object's id number (it names that object); give a name with letters")
-            if name.lower() in builtin_sets() or name.lower() == "all":
+            if name.lower() in sets or name.lower() == "all":
                 raise CatalogError(
                     f"catalogue file {path}: object {obj.id}: the name {name!r} is a built-in "
                     "object set's name")
@@ -308,10 +310,10 @@ def check_catalog(catalog: ObjectCatalog, path: Path) -> None:
                     f"{taken[name.lower()]}")
             taken[name.lower()] = f"object {obj.id} of this file"
     for name, members in catalog.sets.items():
-        if name.lower() in builtin_sets() or name.lower() == "all" or name.lower() in taken:
+        if name.lower() in sets or name.lower() == "all" or name.lower() in taken:
             raise CatalogError(f"catalogue file {path}: set {name!r} is already a set or object name")
         for member in members:
-            if member.lower() not in taken and member.lower() not in builtin_sets():
+            if member.lower() not in taken and member.lower() not in sets:
                 raise CatalogError(f"catalogue file {path}: set {name}: unknown object {member!r}")
 
 
@@ -397,31 +399,6 @@ def default_approach(size: "tuple[float, float, float]") -> ApproachConfig:
     return ApproachConfig(height=round(max(0.125, size[2] + 0.045), 4))
 
 
-def catalog_objects(path: "str | Path") -> UserCatalog:
-    """Read a catalogue file and build its objects' models (in the cache, when they are
-    missing or stale): what :func:`haptic_drake.catalog.use_catalog` makes known."""
-    from haptic_drake.assets.user_models import build_object  # trimesh: lazy
-
-    path = Path(path).resolve()
-    catalog = read_catalog(path)
-    objects, approaches = [], {}
-    for entry in catalog.objects:
-        info = build_object(entry, path, cache_dir(path))
-        objects.append(info)
-        approach = entry.approach if entry.approach is not None else default_approach(info.size)
-        try:
-            approach.validate(info)
-        except ConfigError as err:
-            raise CatalogError(f"catalogue file {path}: object {entry.id}: approach: "
-                               f"{str(err).split(': ', 1)[-1]}") from None
-        approaches[info.ycb_id] = approach
-    ids = {o.alias.lower(): o.ycb_id for o in objects} | {o.ycb_id.lower(): o.ycb_id for o in objects}
-    sets = {}
-    for name, members in catalog.sets.items():
-        sets[name.lower()] = tuple(ids.get(m.lower(), m) for m in members)
-    return UserCatalog(path=path, objects=tuple(objects), sets=sets, approaches=approaches)
-
-
 _REFERENCE = re.compile(r"<uri>\s*([^<\s]+)\s*</uri>|filename\s*=\s*[\"']([^\"']+)[\"']")
 
 
@@ -443,26 +420,3 @@ def object_model_files(info: ObjectInfo) -> List[Path]:
         if path.is_file() and path not in files:
             files.append(path)
     return files
-
-
-def user_model_hashes() -> Dict[str, str]:
-    """SHA-256 of the active user catalogue's model files, keyed ``ycb/<id>/<file>`` like
-    the built-in objects' (so a database holds, and checks, exactly its objects')."""
-    from haptic_drake.catalog import user_objects
-
-    out = {}
-    for info in user_objects():
-        files = object_model_files(info)
-        root = files[0].parent if files else None
-        for f in files:
-            name = Path(os.path.relpath(f, root)).as_posix()
-            out[f"ycb/{info.ycb_id}/{name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
-    return out
-
-
-def user_approaches() -> Dict[str, ApproachConfig]:
-    """The active user catalogue's approaches (each entry's, or derived from its size)."""
-    from haptic_drake.catalog import user_catalog
-
-    user = user_catalog()
-    return dict(user.approaches) if user is not None else {}

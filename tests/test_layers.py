@@ -114,21 +114,15 @@ def _cycles(graph: dict[str, set[str]]) -> list[frozenset[str]]:
     return found
 
 
-KNOWN_MODULE_CYCLE = frozenset({
-    "haptic_drake.approach_config", "haptic_drake.assets.user_models", "haptic_drake.catalog",
-    "haptic_drake.config", "haptic_drake.object_catalog"})
-"""The one import cycle left (docs/architecture.md): the catalogue, the configs and the
-object model generators. Breaking it moves generator modules whose names are written
-into the committed model files, so it waits for the next re-collection of the databases."""
+def test_no_import_cycle_among_modules():
+    assert _cycles(_module_graph()) == []
 
 
-def test_no_new_import_cycle_among_modules():
-    assert set(_cycles(_module_graph())) <= {KNOWN_MODULE_CYCLE}
-
-
-def test_no_new_import_cycle_among_subpackages():
-    """Between subpackages (a top-level module counts as its own): only the known cycle
-    (sim no longer imports data: the ReplayStation lives in diagrams)."""
+def test_no_import_cycle_among_subpackages():
+    """Between subpackages (a top-level module counts as its own): none. The catalogue's
+    data and file format sit below the generators (``object_info``, ``object_catalog``),
+    the registry above them (``catalog``), and the hand's facts below the configs
+    (``hand_geometry``): docs/architecture.md."""
     modules = _module_graph()
 
     def part(name: str) -> str:
@@ -138,9 +132,7 @@ def test_no_new_import_cycle_among_subpackages():
     graph: dict[str, set[str]] = {}
     for name, targets in modules.items():
         graph.setdefault(part(name), set()).update(part(t) for t in targets if part(t) != part(name))
-    known = {frozenset({"haptic_drake.approach_config", "haptic_drake.catalog", "haptic_drake.config",
-                        "haptic_drake.object_catalog", "assets"})}
-    assert set(_cycles(graph)) <= known
+    assert _cycles(graph) == []
 
 
 MAX_MODULE_LINES = 500

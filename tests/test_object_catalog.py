@@ -18,13 +18,13 @@ from haptic_drake.assets.locate import models_dir
 from haptic_drake.assets.user_models import mesh_facts
 from haptic_drake.config import ApproachConfig
 from haptic_drake.data import provenance
+from haptic_drake.catalog import user_model_hashes
 from haptic_drake.object_catalog import (
     CatalogError,
     CatalogObject,
     MeshFileError,
     ObjectCatalog,
     read_catalog,
-    user_model_hashes,
     write_catalog,
 )
 from tests.support.scan import scan_like_cylinder

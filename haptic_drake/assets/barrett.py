@@ -18,8 +18,6 @@ Regenerate with ``haptic-drake models``.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from pathlib import Path
 
 from haptic_drake.assets.sdf_format import (
@@ -32,6 +30,25 @@ from haptic_drake.assets.sdf_format import (
 )
 from haptic_drake.contact_types import FINGER_NAMES
 from haptic_drake.fileio import atomic_write_text
+from haptic_drake.hand_geometry import (  # noqa: F401 (the hand's facts: importable here too)
+    DISTAL_GEOMETRY,
+    DISTAL_LIMIT,
+    F1_SPREAD_ORIGIN,
+    F2_SPREAD_ORIGIN,
+    F3_PROXIMAL_ORIGIN,
+    HALF_PI,
+    KNUCKLE_GEOMETRY,
+    KNUCKLE_TO_PROXIMAL,
+    PALM_GEOMETRY,
+    PALM_SURFACE_HEIGHT,
+    PROXIMAL_GEOMETRY,
+    PROXIMAL_LIMIT,
+    PROXIMAL_TO_DISTAL,
+    SPREAD_LIMIT,
+    Box,
+    Cylinder,
+    Pose,
+)
 
 HAND_FILE = "bh280.sdf"
 HAND_URL = f"package://haptic_drake/barrett/{HAND_FILE}"
@@ -39,10 +56,6 @@ MODEL_NAME = "barrett_hand"
 PALM = "palm"
 FINGERS = FINGER_NAMES  # one source of truth: haptic_drake.contact_types
 
-# Joint limits (rad): proximal 0-140 deg, distal 0-48 deg, spread 0-180 deg.
-PROXIMAL_LIMIT = math.radians(140.0)
-DISTAL_LIMIT = math.radians(48.0)
-SPREAD_LIMIT = math.pi
 # Joint effort limits (N m) of the PD actuators: the distal one matches the +-1 N m range of
 # Barrett's fingertip torque sensor (about 20 N at 5 cm); the proximal and spread ones are
 # below the ~14 N m ideal gear output, since worm losses are unpublished.
@@ -66,49 +79,6 @@ PALM_INERTIAL = Inertial.diagonal(0.60858, (5.0e-5, -0.004456, 0.037268), (6.986
 KNUCKLE_INERTIAL = Inertial.diagonal(0.14109, (0.030616, -7.3e-5, -0.011201), (2.067e-5, 7.411e-5, 6.821e-5))
 PROXIMAL_INERTIAL = Inertial.diagonal(0.062139, (0.023133, 0.000786, 0.000528), (4.816e-6, 4.332e-5, 4.444e-5))
 DISTAL_INERTIAL = Inertial.diagonal(0.04166, (0.02295, 0.001074, 0.000418), (3.120e-6, 1.695e-5, 1.581e-5))
-
-Pose = tuple[float, float, float, float, float, float]
-
-
-@dataclass(frozen=True)
-class Box:
-    center: tuple[float, float, float]
-    size: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Cylinder:
-    center: tuple[float, float, float]
-    radius: float
-    length: float
-    """Along the link's z axis."""
-
-
-# Primitive geometry in each link frame (metres), measured from the CAD meshes.
-PALM_GEOMETRY: tuple[Box | Cylinder, ...] = (
-    Cylinder((0.0, 0.0, 0.02075), 0.0445, 0.0415),  # lower body
-    Box((0.0, 0.0, 0.07275), (0.086, 0.056, 0.0125)),  # palm plate, surface at z 79 mm
-    Box((0.0, -0.002, 0.05405), (0.0246, 0.080, 0.0251)),  # spine under the plate
-    Box((0.0, 0.0503, 0.0663), (0.0264, 0.0311, 0.0514)),  # F3 fixed knuckle post
-)
-KNUCKLE_GEOMETRY = (
-    Box((0.014, 0.0, -0.024), (0.052, 0.0246, 0.030)),  # low arm under the palm plate
-    Box((0.051, 0.0, -0.00925), (0.022, 0.0246, 0.0485)),  # clevis around the proximal axis
-)
-PROXIMAL_GEOMETRY = (Box((0.040, 0.00125, 0.0), (0.070, 0.0275, 0.020)),)
-DISTAL_GEOMETRY = (
-    Box((0.01925, 0.00075, 0.0), (0.0575, 0.0205, 0.023)),
-    Cylinder((0.048, 0.0008, 0.0), 0.0102, 0.023),  # rounded fingertip
-)
-
-# Joint origins in the parent link frame (xyz, fixed-axis rpy), HERB BH8-280 CAD values.
-HALF_PI = math.pi / 2
-F1_SPREAD_ORIGIN: Pose = (-0.025, 0.0, 0.0754, 0.0, 0.0, -HALF_PI)
-F2_SPREAD_ORIGIN: Pose = (0.025, 0.0, 0.0754, 0.0, 0.0, -HALF_PI)
-KNUCKLE_TO_PROXIMAL: Pose = (0.050, 0.0008, 0.0, HALF_PI, 0.0, 0.0)
-F3_PROXIMAL_ORIGIN: Pose = (-0.0008, 0.050, 0.0754, HALF_PI, 0.0, HALF_PI)
-PROXIMAL_TO_DISTAL: Pose = (0.06994, 0.0030, 0.0002, 0.0, 0.0, math.radians(40.0))
-PALM_SURFACE_HEIGHT = 0.079  # m above the mount face
 
 COLORS = {"palm": "0.25 0.25 0.28 1", "knuckle": "0.35 0.35 0.38 1", "link": "0.75 0.75 0.78 1"}
 

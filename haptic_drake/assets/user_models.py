@@ -33,7 +33,7 @@ from haptic_drake.assets.sdf_format import (
     proximity_xml,
 )
 from haptic_drake.assets.ycb import materials as m
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake.object_info import ObjectInfo
 from haptic_drake.assets.model_cache import cache_write_error, model_folder, up_to_date
 from haptic_drake.fileio import DISK_FULL_ERRNOS, atomic_write_text
 from haptic_drake.object_catalog import UNITS, CatalogError, CatalogObject, MeshFileError, check_inertia

@@ -59,7 +59,7 @@ def git_revision() -> str | None:
 def installed_model_hashes() -> dict[str, str]:
     """SHA-256 of every installed model file (see :func:`haptic_drake.assets.locate.model_hashes`)."""
     from haptic_drake.assets.locate import model_hashes  # imports pydrake; keep lazy
-    from haptic_drake.object_catalog import user_model_hashes
+    from haptic_drake.catalog import user_model_hashes
 
     return model_hashes() | user_model_hashes()  # a user catalogue's objects too
 

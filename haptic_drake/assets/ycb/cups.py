@@ -18,7 +18,7 @@ from haptic_drake.assets.ycb.canonical import canonical_mesh
 from haptic_drake.assets.ycb.dimensions import MM
 from haptic_drake.assets.ycb.revolve import revolve_profile
 from haptic_drake.assets.ycb.validation import validate_mesh
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake.object_info import ObjectInfo
 
 CUP_SEGMENTS = 48
 """Angular segments of a cup (a multiple of 4)."""

@@ -11,7 +11,11 @@ millimetres (they read better so) and are scaled by :data:`MM` when meshed.
 
 from __future__ import annotations
 
-from haptic_drake.catalog import resolve_object
+from haptic_drake.object_catalog import read_builtin_catalog
+
+_SIZES = {o.ycb_id: o.size for o in read_builtin_catalog()[0]}
+"""The package catalogue's sizes (the generators read the file, not the registry above
+them: docs/architecture.md)."""
 
 MM = 1e-3
 """One millimetre in metres: the unit of the profile tables."""
@@ -22,10 +26,10 @@ def _mm(metres: float) -> float:
     return round(metres / MM, 6)
 
 
-_TUNA = resolve_object("007_tuna_fish_can").size
-_BASEBALL = resolve_object("055_baseball").size
-_MUG = resolve_object("025_mug").size
-_BOWL = resolve_object("024_bowl").size
+_TUNA = _SIZES["007_tuna_fish_can"]
+_BASEBALL = _SIZES["055_baseball"]
+_MUG = _SIZES["025_mug"]
+_BOWL = _SIZES["024_bowl"]
 
 # --------------------------------------------------------------------------------------
 # Primitives (metres), straight from the catalogue.
@@ -34,7 +38,7 @@ _BOWL = resolve_object("024_bowl").size
 TUNA_RADIUS = _TUNA[0] / 2
 TUNA_HEIGHT = _TUNA[2]
 BASEBALL_RADIUS = _BASEBALL[2] / 2
-FOAM_SIZE = resolve_object("061_foam_brick").size
+FOAM_SIZE = _SIZES["061_foam_brick"]
 
 # --------------------------------------------------------------------------------------
 # Mug (millimetres). Body: outer radius 41, wall 3, floor 4, a lip flaring over the top

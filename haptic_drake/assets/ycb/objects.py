@@ -22,7 +22,7 @@ from haptic_drake.assets.ycb.primitives import (
     sphere_files,
 )
 from haptic_drake.assets.ycb.sdf import object_sdf
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake.object_info import ObjectInfo
 
 CUP_OBJECTS = ("065-a_cups", "065-j_cups")
 """The stacking cups: open cups of revolution (:mod:`.cups`)."""

@@ -14,7 +14,7 @@ from haptic_drake.assets.ycb.inertia import (
     sphere_inertial,
 )
 from haptic_drake.assets.ycb.sdf import object_sdf
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake.object_info import ObjectInfo
 
 
 def contact_of(material: m.Material) -> ContactProperties:

@@ -11,7 +11,7 @@ from haptic_drake.assets.sdf_format import (
     proximity_xml,
 )
 from haptic_drake.assets.ycb.materials import COLORS
-from haptic_drake.catalog import ObjectInfo
+from haptic_drake.object_info import ObjectInfo
 
 
 def object_sdf(

@@ -7,7 +7,7 @@ from pathlib import Path
 from haptic_drake.assets.ycb.obj_io import parse_obj
 from haptic_drake.assets.ycb.objects import object_files
 from haptic_drake.assets.ycb.validation import validate_mesh
-from haptic_drake.catalog import OBJECTS
+from haptic_drake.object_catalog import read_builtin_catalog
 from haptic_drake.fileio import atomic_write_text
 
 
@@ -18,7 +18,7 @@ def write_object_models(out_dir: Path) -> list[Path]:
     as built and as re-parsed from the exact text to be written, before any file is written.
     """
     out_dir = Path(out_dir)
-    contents = {obj.ycb_id: object_files(obj) for obj in OBJECTS}
+    contents = {obj.ycb_id: object_files(obj) for obj in read_builtin_catalog()[0]}
     for oid, files in contents.items():
         for name, text in files.items():
             if name.endswith(".obj"):
