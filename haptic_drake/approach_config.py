@@ -211,3 +211,16 @@ class ApproachPolicy:
             raise ConfigError(f"scene.policy: standoff must be >= 0, got {self.standoff:g} m")
         if not self.floor_height > 0:
             raise ConfigError(f"scene.policy: floor_height must be > 0, got {self.floor_height:g} m")
+
+
+def __getattr__(name: str):
+    """``per_object_approaches`` moved to :mod:`haptic_drake.config` (it reads the active
+    user catalogue); it still resolves here, by name and with a DeprecationWarning."""
+    if name == "per_object_approaches":
+        import importlib
+        import warnings
+
+        warnings.warn("haptic_drake.approach_config.per_object_approaches is deprecated: "
+                      "import it from haptic_drake.config", DeprecationWarning, stacklevel=2)
+        return importlib.import_module("haptic_drake.config").per_object_approaches
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

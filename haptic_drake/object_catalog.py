@@ -420,3 +420,21 @@ def object_model_files(info: ObjectInfo) -> List[Path]:
         if path.is_file() and path not in files:
             files.append(path)
     return files
+
+
+_MOVED = {"catalog_objects": "haptic_drake.assets.user_catalog",
+          "user_model_hashes": "haptic_drake.catalog", "user_approaches": "haptic_drake.catalog"}
+"""Names that moved above this module (they need the generators or the active catalogue)."""
+
+
+def __getattr__(name: str):
+    """The moved names still resolve here, by name and with a DeprecationWarning: an alias is
+    no dependency of this module on the layers above (docs/architecture.md)."""
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        warnings.warn(f"haptic_drake.object_catalog.{name} is deprecated: import it from "
+                      f"{_MOVED[name]}", DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,6 +7,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -143,3 +145,17 @@ def test_no_module_is_over_500_lines():
     long = {str(p.relative_to(ROOT)): n for p in sorted((ROOT / "haptic_drake").rglob("*.py"))
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES}
     assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"
+
+
+def test_the_names_that_moved_up_still_resolve_with_a_warning():
+    import haptic_drake.approach_config as approach_config
+    import haptic_drake.object_catalog as object_catalog
+    from haptic_drake import catalog, config
+    from haptic_drake.assets import user_catalog
+
+    for module, name, home in ((object_catalog, "catalog_objects", user_catalog),
+                               (object_catalog, "user_model_hashes", catalog),
+                               (object_catalog, "user_approaches", catalog),
+                               (approach_config, "per_object_approaches", config)):
+        with pytest.deprecated_call(match=f"import it from {home.__name__}"):
+            assert getattr(module, name) is getattr(home, name)
