@@ -43,7 +43,7 @@ from haptic_drake.sim.hand_state import HandStateExtractor
 from haptic_drake.sim.pose_sensor import ObjectTopSensor
 from haptic_drake.sim.scene import GraspScene, add_grasp_scene, object_pose
 from haptic_drake.sim.procedures import (
-    compliance_reading, grasp_times, lifted, probe_touched, probe_wrist, squeeze_step,
+    compliance_reading, grasp_times, lifted, lowered, probe_touched, probe_wrist, squeeze_step,
     weight_reading,
 )
 from haptic_drake.sim.grasp_schedule import (  # noqa: F401 (their old home: importable here)
@@ -192,7 +192,13 @@ class GraspSequencer(LeafSystem):
             return
         tau = t - self.times.probe
         after = tau - self._cycle.read_time
-        up, rate = lifted(min(after, self.times.extra), self.weigh) if after >= 0 else (0.0, 0.0)
+        held = self.times.squeeze_end - self.times.read  # the weigh and the squeeze
+        if after < 0:
+            up, rate = 0.0, 0.0
+        elif after < held:
+            up, rate = lifted(after, self.weigh)
+        else:  # back down before letting go
+            up, rate = lowered(min(after, self.times.extra) - held, self.weigh)
         if after >= self.times.extra:
             tau -= self.times.extra
             rate = 0.0

@@ -38,12 +38,16 @@ class GraspTimes:
     squeeze_end: float
     """The squeeze's reading (``weigh`` when there is no squeeze)."""
     end: float
-    """The end of the full cycle (release and retreat after the squeeze)."""
+    """The end of the full cycle (after the squeeze: the lowering, release and retreat)."""
+    lowered: float
+    """The full cycle's lowering ends: the weighed object is back down where it was read
+    before the hand lets go (``squeeze_end`` without a weigh)."""
 
     @property
     def extra(self) -> float:
-        """How long the weigh and squeeze hold the cycle after its read (s)."""
-        return self.squeeze_end - self.read
+        """How long the weigh, the squeeze and the lowering hold the cycle closed after
+        its read (s)."""
+        return self.lowered - self.read
 
 
 def grasp_times(cycle: GraspCycleConfig, probe: ProbeConfig | None, weigh: WeighConfig | None,
@@ -52,7 +56,10 @@ def grasp_times(cycle: GraspCycleConfig, probe: ProbeConfig | None, weigh: Weigh
     read = p + cycle.read_time
     w = read + (on_grid(weigh.duration, step) if weigh is not None else 0.0)
     s = w + (on_grid(squeeze.duration, step) if squeeze is not None else 0.0)
-    return GraspTimes(p, read, w, s, s + cycle.release_time + cycle.retreat_time)
+    # Lowered back before letting go: dropped from the weigh's lift, a light object tips
+    # onto two fingers that carry it off (the foam brick at 45 deg).
+    down = s + (on_grid(weigh.lift_time, step) if weigh is not None else 0.0)
+    return GraspTimes(p, read, w, s, down + cycle.release_time + cycle.retreat_time, down)
 
 
 def ramped(t: float, speed: float, ramp: float) -> tuple[float, float]:
@@ -111,6 +118,14 @@ def lifted(s: float, weigh: WeighConfig | None) -> tuple[float, float]:
     if weigh is None:
         return 0.0, 0.0
     return smooth(0.0, weigh.lift, s, weigh.lift_time)
+
+
+def lowered(s: float, weigh: WeighConfig | None) -> tuple[float, float]:
+    """(how far up the wrist still is, rate) ``s`` s into the full cycle's lowering after
+    the squeeze: from the weigh's lift back down (m)."""
+    if weigh is None:
+        return 0.0, 0.0
+    return smooth(weigh.lift, 0.0, s, weigh.lift_time)
 
 
 def squeeze_step(s: float, squeeze: SqueezeConfig | None) -> float:

@@ -107,22 +107,18 @@ def test_grasp_is_deterministic():
     np.testing.assert_array_equal(a.X_PO, b.X_PO)
 
 
-# Measured (issue 27's schedule): the hand opens still 20 mm up after the weigh; the brick
-# at 45 deg drops, tips onto F1 and F2 and is carried off (2 contacts, 0.048 m up at the end).
-BRICK_CARRIED = pytest.mark.xfail(strict=True, reason="released from the weigh's lift, the "
-                                  "brick tips onto two fingers that carry it off")
-
-
-@pytest.mark.parametrize("obj, yaw", [pytest.param("061_foam_brick", 45.0, marks=BRICK_CARRIED),
-                                      ("025_mug", 10.0)])
+# Opened still 20 mm up after the weigh (issue 27's first schedule), the brick at 45 deg
+# dropped, tipped onto F1 and F2 and was carried off (2 contacts, 0.048 m up at the end):
+# the full cycle now lowers it back down before letting go.
+@pytest.mark.parametrize("obj, yaw", [("061_foam_brick", 45.0), ("025_mug", 10.0)])
 def test_full_cycle_releases_and_retreats(obj, yaw):
     r = runner(obj)
     r.run(GraspPose(yaw_deg=yaw), full_cycle=True)
     contacts, _ = r.read_contacts()
     assert contacts.num_valid == 0  # released and retreated: no finger touches any more
-    # It ends after the probe (0.578125 s), the cycle with the weigh and the squeeze
-    # (1.0625 + 0.203125 + 0.078125 s), the release and the retreat.
-    assert r.parts.sequencer.times.end == pytest.approx(1.921875)
+    # It ends after the probe (0.578125 s), the cycle with the weigh, the squeeze and the
+    # lowering (1.0625 + 0.203125 + 0.078125 + 0.1015625 s), the release and the retreat.
+    assert r.parts.sequencer.times.end == pytest.approx(2.0234375)
     assert r.simulator.get_context().get_time() == pytest.approx(r.parts.sequencer.times.end)
     # The object is back down, not carried off by the hand.
     plant = r.parts.scene.plant
