@@ -50,8 +50,7 @@ def test_the_four_calls_run_what_identify_physics_runs():
     assert not station.HasOutputPort("object_yaw")  # the CLI's default: the pose from touch
     cli, _ = identify_in_physics_from_files("foam_brick", train=[RING], seed=2, budget=3,
                                             threshold=SURE, pose_source=DEFAULT_POSE_SOURCE)
-    # (to the last bit but for one entry: see the pose-from-touch test below)
-    np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)
+    assert mine == cli.beliefs
 
 
 def test_the_replay_scenario_runs_what_identify_runs():
@@ -113,10 +112,7 @@ def test_with_the_pose_from_touch_the_four_calls_run_what_identify_physics_runs(
         "foam_brick", exploration="active", train=[RING], seed=2, budget=2, threshold=SURE,
         between="keep", pose_source="touch")
     mine = _beliefs(loop, station, 2, scenario.seed)
-    # Equal but for the last bit of one entry (5.599713692277623e-06 against
-    # ...6236e-06): the same systems and grasps; with the pose belief in the loop, this run
-    # stopped at every grasp and the runner's one run differ there (not found why).
-    np.testing.assert_allclose(mine, cli.beliefs, rtol=1e-12, atol=1e-18)
+    assert mine == cli.beliefs  # bit for bit
 
 
 def test_the_stop_rule_ends_a_users_run_where_identify_ends():

@@ -130,6 +130,6 @@ def test_advance_to_n_periods_is_identifys_n_grasps(kind, between, strategy):
         _after(simulator, station, k)
         beliefs.append(loop.classifier.belief(loop.classifier.GetMyContextFromRoot(context)).tolist())
     trial = _identify(kind, between, strategy, 1)
-    np.testing.assert_allclose(beliefs, trial.beliefs, rtol=1e-12, atol=1e-18)
+    assert beliefs == trial.beliefs  # bit for bit
     if poses:
         np.testing.assert_allclose(poses, [p[:3] for p in trial.object_poses], atol=1e-9)
