@@ -24,7 +24,7 @@ user's own diagram places as ``identify --physics`` does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
@@ -35,6 +35,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlan
 from pydrake.multibody.tree import Body, BodyIndex
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
+from haptic_drake.errors import ConfigError
+from haptic_drake.seeds import validate_seed
 from haptic_drake.sim.cycle_state import StateLayout, entries
 from haptic_drake.sim.placement import SHUFFLE_RADIUS, placement
 from haptic_drake.sim.scene import object_pose
@@ -55,12 +57,11 @@ lower, hold (the servo settles; then it lets go)."""
 
 @dataclass(frozen=True)
 class PlacerState(StateLayout):
-    """The placer's discrete state, by name: the run's seed; the current put-back's
-    start time (s; negative: none yet), the pose it starts from (position, rotation
+    """The placer's discrete state, by name: the current put-back's start time (s;
+    negative: none yet), the pose it starts from (position, rotation
     matrix by rows), where it goes (position), the turn from start to goal (axis times
     angle, world frame) and its lift (m)."""
 
-    seed: float
     start: float
     p_from: np.ndarray = entries(3)
     R_from: np.ndarray = entries(9)
@@ -90,7 +91,7 @@ class ObjectPlacer(LeafSystem):
                  duration: float, half_diagonal: float, radius: float = SHUFFLE_RADIUS):
         super().__init__()
         if between == "keep":
-            raise ValueError("keep leaves the object where the grasp put it: no placer")
+            raise ConfigError("keep leaves the object where the grasp put it: no placer")
         placement(between, 0, 1)  # checks between
         self._between, self._period, self._duration = between, float(period), float(duration)
         self._half_diagonal, self._radius = float(half_diagonal), float(radius)
@@ -110,9 +111,10 @@ class ObjectPlacer(LeafSystem):
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._velocities_in = self.DeclareAbstractInputPort(
             "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
-        state = PlacerState(seed=0.0, start=-1.0, p_from=np.zeros(3), R_from=np.eye(3).ravel(),
+        state = PlacerState(start=-1.0, p_from=np.zeros(3), R_from=np.eye(3).ravel(),
                             p_to=np.zeros(3), turn=np.zeros(3))
         self._state = self.DeclareDiscreteState(state.to_vector())
+        self._seed = self.DeclareAbstractParameter(AbstractValue.Make(0))  # an exact int
         self.DeclareAbstractOutputPort(
             "spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc_force, prerequisites_of_calc={self.all_input_ports_ticket(),
@@ -125,21 +127,22 @@ class ObjectPlacer(LeafSystem):
         return PlacerState.from_vector(context.get_discrete_state(self._state).get_value())
 
     def set_seed(self, context: Context, seed: int) -> None:
-        """The run's seed (the ``shuffle`` draws), part of the Context."""
-        s = self.state(context)
-        context.SetDiscreteState(self._state, replace(s, seed=float(seed)).to_vector())
+        """The run's seed (the ``shuffle`` draws), kept in the Context as an exact int."""
+        context.get_mutable_abstract_parameter(self._seed).set_value(validate_seed(seed))
+
+    def seed(self, context: Context) -> int:
+        return context.get_abstract_parameter(self._seed).get_value()
 
     def _latch(self, context: Context, discrete_state: DiscreteValues) -> None:
-        s = self.state(context)
         k = int(round(context.get_time() / self._period))
         X_WO = self._poses_in.Eval(context)[self._index]
-        goal = placement(self._between, int(s.seed), k, self._radius)
+        goal = placement(self._between, self.seed(context), k, self._radius)
         X_goal = object_pose(goal.object_dx, goal.object_dy, goal.object_yaw_deg)
         R0 = X_WO.rotation()
         turn = (X_goal.rotation().multiply(R0.inverse())).ToAngleAxis()
         tilt = float(np.arccos(np.clip(R0.matrix()[2, 2], -1.0, 1.0)))
         lift = PLACER_RISE + (self._half_diagonal if tilt > UPRIGHT_TILT else 0.0)
-        new = PlacerState(seed=s.seed, start=context.get_time(),
+        new = PlacerState(start=context.get_time(),
                           p_from=np.asarray(X_WO.translation()), R_from=R0.matrix().ravel(),
                           p_to=np.asarray(X_goal.translation()),
                           turn=np.asarray(turn.axis()) * turn.angle(), lift=lift)

@@ -13,6 +13,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from haptic_drake.errors import ConfigError
 from haptic_drake.sim.placement import placement
 from haptic_drake.sim.placer import ObjectPlacer
 from haptic_drake.sim.scene import object_pose
@@ -64,7 +65,7 @@ def test_the_placer_pushes_only_during_its_put_back():
         return placer.GetOutputPort("spatial_force").Eval(placer.GetMyContextFromRoot(context))
 
     assert forces() == []  # before the first put-back: the object lies where initialize put it
-    assert placer.state(placer.GetMyContextFromRoot(context)).seed == 0.0
+    assert placer.seed(placer.GetMyContextFromRoot(context)) == 0
     simulator.AdvanceTo(timing.period + 0.875 * timing.put_back)  # holding, settled
     (push,) = forces()
     assert push.body_index == station.scene.object_body.index()
@@ -77,14 +78,13 @@ def test_the_placer_pushes_only_during_its_put_back():
 def test_keep_has_no_placer():
     station = GraspStation(BRICK, between="keep", yaw_sensor=False)
     assert station.placer is None
-    with pytest.raises(ValueError, match="keep"):
+    with pytest.raises(ConfigError, match="keep"):
         ObjectPlacer(station.scene.plant, station.scene.object_body, "keep", 1.0, 0.25, 0.1)
 
 
 def test_the_run_constants_are_loop_fields():
     """``loop.shuffle_radius`` and ``loop.classify_delay`` are the station's, not module
     globals: a wider disc places the object farther out, a later poll moves the schedule."""
-    from haptic_drake.errors import ConfigError
     from haptic_drake.sim.loop_config import LoopCycleConfig
 
     wide = GraspStation(BRICK, between="shuffle", yaw_sensor=False,
@@ -104,3 +104,12 @@ def test_the_run_constants_are_loop_fields():
         LoopCycleConfig(classify_delay=0.001).validate()
     with pytest.raises(ConfigError, match="loop.shuffle_radius"):
         LoopCycleConfig(shuffle_radius=-0.01).validate()
+
+
+def test_the_seed_is_exact_beyond_a_doubles_integers():
+    """Two seeds past 2**53 (one double) still shuffle differently: the seed is an int."""
+    station = GraspStation(BRICK, between="shuffle", yaw_sensor=False)
+    context = station.placer.CreateDefaultContext()
+    station.placer.set_seed(context, 2**53 + 1)
+    assert station.placer.seed(context) == 2**53 + 1
+    assert placement("shuffle", 2**53, 1) != placement("shuffle", 2**53 + 1, 1)
