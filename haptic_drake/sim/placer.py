@@ -172,11 +172,12 @@ class ObjectPlacer(LeafSystem):
         return s.p_to + (1.0 - k) * up, -dk / span * up, goal, np.zeros(3)
 
     def _calc_force(self, context: Context, output: AbstractValue) -> None:
-        s = self.state(context)
-        u = context.get_time() - s.start
-        if s.start < 0.0 or u >= self._duration:
+        start = context.get_discrete_state(self._state).get_value()[0]  # PlacerState.start
+        u = context.get_time() - start
+        if start < 0.0 or u >= self._duration:  # every step outside a put-back: at once
             output.set_value([])
             return
+        s = self.state(context)
         X_WO = self._poses_in.Eval(context)[self._index]
         V = self._velocities_in.Eval(context)[self._index]
         p_d, v_d, R_d, w_d = self._setpoint(s, u)
