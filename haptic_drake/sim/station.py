@@ -8,7 +8,9 @@ the plant and scene graph (hand on the wrist, table, object), the
 the :class:`~haptic_drake.sim.contacts.ContactExtractor`, the hand-state extractor and,
 unless ``yaw_sensor=False`` (the pose from touch, ``identify``'s default), the
 :class:`~haptic_drake.sim.pose_sensor.ObjectYawSensor`; no object top, height or centre
-sensor unless ``loop.vision`` (a camera). It exports dotted port names:
+sensor unless ``loop.vision`` (a camera); for ``reset`` and ``shuffle`` the
+:class:`~haptic_drake.sim.placer.ObjectPlacer`, the world putting the object back between
+grasps. It exports dotted port names:
 
     input  wrist.yaw_command (1)  hand yaw of the next grasp (rad, world), latched per cycle
     input  hand.action_command (1) action index of the next grasp (``scene.actions``),
