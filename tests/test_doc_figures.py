@@ -57,6 +57,7 @@ def _expected() -> dict[str, list[str]]:
             f"{most_closed / CONFIG.scene.hand.finger_speed:.3f} s after the read, where the "
             f"cycle's release and retreat give {s(after_read)} s",
             f"the loop gives {s(period - TIMING.released + TIMING.grasp_start)} s",
+            f"then opens and retracts (the loop cycle grows to {s(KEEP_PERIOD)} s)",
         ],
         "README.md": [f"loop cycle ({s(period)} s simulated", f"{s(KEEP_PERIOD)} s with `keep`'s"],
         "haptic_drake/cli/identify.py": [f"({s(KEEP_PERIOD)} s of simulated time per grasp with "
