@@ -98,9 +98,9 @@ def test_a_settled_grasp_still_runs_its_whole_cycle(mug_reads):
     runner = mug_reads[2]
     outcome = runner.run(GraspPose(yaw_deg=0.0), full_cycle=True)
     assert outcome.read_time == mug_reads[1].read_time  # the same, deterministic read
-    # The per-object approach has no probe: the cycle, the weigh and the squeeze
-    # (1.0625 + 0.203125 + 0.078125 s), then the release and the retreat.
-    assert runner.parts.sequencer.times.end == pytest.approx(1.34375)
+    # The per-object approach has no probe: the cycle, the weigh, the squeeze and the
+    # lowering (1.0625 + 0.203125 + 0.078125 + 0.1015625 s), then the release and the retreat.
+    assert runner.parts.sequencer.times.end == pytest.approx(1.4453125)
     assert runner.simulator.get_context().get_time() == pytest.approx(
         runner.parts.sequencer.times.end)
 
