@@ -25,6 +25,9 @@ BALLS = ("golf_ball", "racquetball", "softball", "tennis_ball")
 # find them: fingers [3, 0, 0, 0, 0, 0]. The softball stays (4-10 mm) and is decided in
 # two grasps. (With loop.vision the golf and racquet balls are held on all six grasps,
 # but the tennis ball is pushed off the table at the fourth: no path keeps all four.)
+# What loses them is the release of the spread actions (benchmarks/bench_release.py): after
+# spread30 the opening fingers carry the ball up and off, after the tripod they fling it;
+# after spread0 it stays within 8 mm.
 LOST = {"golf_ball", "racquetball", "tennis_ball"}
 _RUNS: dict = {}
 
