@@ -69,8 +69,8 @@ def test_keep_leaves_the_ball_on_the_table_and_holds_it_first(ball):
 
 @pytest.mark.parametrize("ball", [
     pytest.param(b, marks=pytest.mark.xfail(strict=True, reason=(
-        "touch-only keep loses the small ball after the first release (nothing felt "
-        "until the next touch)"))) if b in LOST else b for b in BALLS])
+        "touch-only keep loses the small ball: the spread30 release carries it off, and "
+        "nothing is felt until the next touch"))) if b in LOST else b for b in BALLS])
 def test_keep_holds_the_ball_on_every_grasp(ball):
     result, _ = _run(ball)
     assert min(result.fingers) >= 2, (result.actions, result.fingers)
