@@ -47,14 +47,20 @@ def contacts_of(db, row) -> FingerContacts:
     return FingerContacts(db.position[row], db.normal[row], db.force[row], db.valid[row])
 
 
-def run_grasps(classifier, db, rows, seed=3):
-    """Feed ``rows`` one grasp at a time; the belief, P(unknown) and decision after each."""
+def run_grasps(classifier, db, rows, seed=3, hand=False):
+    """Feed ``rows`` one grasp at a time (``hand``: with each row's hand reading on the
+    hand_reading port); the belief, P(unknown) and decision after each."""
+    from haptic_drake.recognition.observations import reading_of_row
+
     context = classifier.CreateDefaultContext()
     classifier.set_seed(context, seed)
     state = classifier.AllocateDiscreteVariables()
     out = []
     for k, row in enumerate(rows, start=1):
         classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, row)))
+        if hand:
+            classifier.GetInputPort("hand_reading").FixValue(
+                context, AbstractValue.Make(reading_of_row(db, row)))
         classifier.GetInputPort("grasp_count").FixValue(context, [float(k)])
         classifier.CalcForcedDiscreteVariableUpdate(context, state)
         context.SetDiscreteState(state)
@@ -224,22 +230,8 @@ def weighed_shapes(unknown_weight_rows=()):
 
 
 def run_weighed(classifier, db, rows, seed=3):
-    """:func:`run_grasps` with each row's hand reading on the hand_reading port."""
-    from haptic_drake.recognition.observations import reading_of_row
-
-    context = classifier.CreateDefaultContext()
-    classifier.set_seed(context, seed)
-    state = classifier.AllocateDiscreteVariables()
-    out = []
-    for k, row in enumerate(rows, start=1):
-        classifier.GetInputPort("contacts").FixValue(context, AbstractValue.Make(contacts_of(db, row)))
-        classifier.GetInputPort("hand_reading").FixValue(
-            context, AbstractValue.Make(reading_of_row(db, row)))
-        classifier.GetInputPort("grasp_count").FixValue(context, [float(k)])
-        classifier.CalcForcedDiscreteVariableUpdate(context, state)
-        context.SetDiscreteState(state)
-        out.append(int(classifier.GetOutputPort("decision").Eval(context)[0]))
-    return out
+    """The decisions of :func:`run_grasps` with the hand readings."""
+    return [d for _, _, d in run_grasps(classifier, db, rows, seed, hand=True)]
 
 
 def weighed_config(method):
